@@ -1,0 +1,1 @@
+# owned by the core work; filled in as it lands

@@ -1,0 +1,95 @@
+#pragma once
+// One session's world (the "data" in MuJoCo's model/data split): its own
+// btMultiBodyDynamicsWorld with the arm, the table and the target cylinder, its RNG and its
+// episode state. Not thread-safe: the caller serialises access to one world; distinct
+// worlds may be used from distinct threads at the same time.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "reach/sim/geometry.h"
+#include "reach/sim/robot_model.h"
+#include "reach/sim/scene_config.h"
+
+namespace reach::sim {
+
+enum class TargetMode { kDefault, kWholeTable, kHalfTable, kFixed, kExplicit };
+enum class TargetKind { kAbsolute, kDelta };
+
+struct SessionOptions {
+  double physics_rate_hz = 0.0;  // 0: scene default
+  double timeout_s = 0.0;        // 0: scene default
+  bool physical_cylinder = false;
+  TargetMode default_target_mode = TargetMode::kWholeTable;
+};
+
+struct Contacts {
+  bool arm_table = false;
+  bool arm_cylinder = false;
+  bool cylinder_moved = false;    // > 5 mm from where it was placed at reset
+  bool cylinder_toppled = false;  // axis > 30 deg from vertical
+};
+
+struct Observation {
+  Eigen::Vector3d end_effector = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();    // desired goal
+  Eigen::Vector3d cylinder = Eigen::Vector3d::Zero();  // where the cylinder body is
+  std::vector<double> q, qd;
+  Contacts contacts;
+  std::uint32_t episode_step = 0;
+  double sim_time_s = 0.0;
+  std::array<double, 12> flat() const;  // reach::kObservationLayout order
+};
+
+struct StepResult {
+  Observation observation;
+  double distance = 0.0;
+  bool settled = false;
+  double sim_time_s = 0.0;  // simulated during this execute
+  std::uint32_t physics_steps = 0;
+  std::vector<int> clamped_joints;
+  std::vector<double> applied_targets;
+};
+
+struct ResetSpec {
+  TargetMode mode = TargetMode::kDefault;
+  std::optional<Eigen::Vector3d> target;  // required for kExplicit (z ignored: rests on table)
+};
+
+class SimWorld {
+ public:
+  // Throws SimError(kInvalidArgument) for options outside the scene's physics limits.
+  SimWorld(std::shared_ptr<const RobotModel> model, std::shared_ptr<const SceneConfig> scene,
+           const SessionOptions& options, std::uint64_t seed);
+  ~SimWorld();
+  SimWorld(const SimWorld&) = delete;
+  SimWorld& operator=(const SimWorld&) = delete;
+
+  // Arm to q = 0 at rest; new target (drawn by the session RNG unless explicit).
+  // kInvalidArgument: explicit target missing, non-finite or off the table.
+  Observation reset(const ResetSpec& spec);
+  // kFailedPrecondition before the first reset; kInvalidArgument for a wrong count or a
+  // non-finite value. Out-of-limit targets are clamped and reported.
+  StepResult execute(std::span<const double> targets, TargetKind kind);
+  Observation observe() const;
+  // Every visual (arm links, table, cylinder) at its current world pose.
+  void visualShapes(std::vector<PosedShape>& out) const;
+
+  bool hasReset() const;
+  const SessionOptions& options() const;  // with defaults resolved
+  const RobotModel& model() const;
+  const SceneConfig& scene() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Maps the RNG-free parts of options onto the scene defaults and validates them; throws
+// SimError(kInvalidArgument) with what to fix.
+SessionOptions resolveOptions(const SceneConfig& scene, const SessionOptions& requested);
+
+}  // namespace reach::sim

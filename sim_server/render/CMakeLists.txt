@@ -1,0 +1,1 @@
+# owned by the render work; filled in as it lands

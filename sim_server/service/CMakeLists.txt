@@ -1,0 +1,1 @@
+# owned by the service work; filled in as it lands
