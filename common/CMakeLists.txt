@@ -1,5 +1,6 @@
 configure_file(include/reach/common/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/reach/common/version.h @ONLY)
-add_library(reach_common STATIC src/action_space.cc src/atomic_file.cc src/camera.cc)
+add_library(reach_common STATIC src/action_space.cc src/atomic_file.cc src/camera.cc
+            src/child_process.cc)
 target_include_directories(reach_common PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(reach_common PUBLIC Eigen3::Eigen)
+target_link_libraries(reach_common PUBLIC Eigen3::Eigen Threads::Threads)

@@ -45,6 +45,8 @@ struct PhysicsConfig {
   double servo_gain = 25.0;        // 1/s
   double max_joint_speed = 20.0;   // rad/s, used when URDF limits are not enforced
   bool enforce_velocity_limits = false;
+  double max_joint_acceleration = 300.0;  // rad/s^2, ramp on the commanded speed
+  int solver_iterations = 20;  // Bullet constraint solver (motors and contacts)
   double min_rate_hz = 60.0, max_rate_hz = 2000.0, max_timeout_s = 30.0;
 };
 
@@ -62,5 +64,9 @@ struct SceneConfig {
 
 // Throws std::runtime_error naming the file and the offending key.
 std::shared_ptr<const SceneConfig> loadSceneConfig(const std::string& yaml_path);
+
+// <robots>/hollie/scene.yaml, where <robots> is $REACH_ROBOTS_DIR if set, else the source
+// tree's robots/ folder (compiled in), so installed and container layouts can relocate it.
+std::string defaultSceneFile();
 
 }  // namespace reach::sim

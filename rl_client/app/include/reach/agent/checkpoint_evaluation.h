@@ -1,0 +1,40 @@
+#pragma once
+// `reach-agent eval`: the final evaluation of a trained agent and its report files
+// (eval.json, eval.md, eval_targets.png and, when the run's metrics CSV is there,
+// learning_curves.png), all written atomically.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "reach/agent/env_provider.h"
+#include "reach/agent/evaluation.h"
+#include "reach/agent/experiment_config.h"
+#include "reach/rl/off_policy.h"
+
+namespace reach::agent {
+
+struct EvalOptions {
+  std::string out_dir;                // where the report files go
+  std::optional<int> episodes;        // default: the config's evaluation.episodes
+  std::optional<std::uint64_t> seed;  // default: the config's evaluation.seed
+  std::string metrics_csv;            // learning curves from it, if it exists
+};
+
+struct EvalReport {
+  EvaluationSummary summary;
+  std::string markdown;
+  std::string json_path, markdown_path, targets_picture, curves_picture;  // curves may be empty
+};
+
+EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& config,
+                         const std::string& agent_space, std::int64_t training_episodes,
+                         EnvProvider& envs, const EvalOptions& options);
+
+// Rebuilds the agent from a checkpoint directory (as CheckpointDir::locate accepts) and
+// evaluates it; out_dir defaults to the run directory's eval/.
+EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions options);
+
+RunLabels labelsFor(const ExperimentConfig& config, const std::string& agent_space,
+                    std::int64_t training_episodes, double final_threshold);
+
+}  // namespace reach::agent

@@ -1,0 +1,36 @@
+#pragma once
+// Where the trainer gets its environments: reach-server sessions in the app, the toy arm in
+// tests. The agent may act in a larger action space than the stage's (a staged curriculum
+// that continues one agent from A1 to A3); the provider then adapts the actions.
+#include <memory>
+#include <string>
+
+#include "reach/agent/evaluation.h"
+#include "reach/agent/experiment_config.h"
+#include "reach/rl/env.h"
+
+namespace reach::agent {
+
+struct EnvRequest {
+  std::string stage_space;  // the joints that move in this stage
+  std::string agent_space;  // the space the agent's actions are normalised in
+  int num_envs = 1;
+  std::uint64_t seed = 0;
+};
+
+struct TargetedEnv {
+  std::unique_ptr<rl::VecGoalEnv> env;
+  SetTargets set_targets;  // explicit targets for the next resets
+};
+
+class EnvProvider {
+ public:
+  virtual ~EnvProvider() = default;
+  virtual std::unique_ptr<rl::VecGoalEnv> makeEnv(const ExperimentConfig& c,
+                                                  const EnvRequest& r) = 0;
+  virtual TargetedEnv makeTargetedEnv(const ExperimentConfig& c, const EnvRequest& r) = 0;
+  // Where the observation carries the desired goal (for HER relabelling).
+  virtual int goalOffsetInObs() const = 0;
+};
+
+}  // namespace reach::agent

@@ -1,0 +1,102 @@
+#pragma once
+// One training experiment as read from a YAML file (rl_client/experiments/*.yaml). Plain data:
+// the YAML parsing lives in experiment_config.cc so yaml-cpp stays out of every other file.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace reach::agent {
+
+enum class Algorithm { kTd3, kSac, kDdpg };
+const char* algorithmName(Algorithm a);
+
+struct Hyperparameters {
+  double actor_lr = 3e-4, critic_lr = 3e-4;
+  int buffer_size = 20000;
+  int batch_size = 64;
+  double gamma = 0.98;
+  double tau = 0.005;
+  std::vector<int> hidden = {256, 256};
+  std::int64_t learning_starts = 1000;
+  int train_freq = 1;       // vector steps between training rounds
+  int gradient_steps = 16;  // updates per round
+  bool normalize = true;
+  // TD3 / DDPG
+  double exploration_noise = 0.1;
+  double policy_noise = 0.2, noise_clip = 0.5;
+  int policy_delay = 2;
+  double random_action_fraction = 0.0;  // 0.1 for the custom DDPG by default
+  // SAC: a fixed entropy coefficient, or automatic tuning when unset.
+  std::optional<double> entropy_coef;
+  double initial_alpha = 0.05;
+  double alpha_lr = 3e-4;
+  std::optional<double> target_entropy;
+};
+
+struct HerSettings {
+  std::string strategy = "future";  // none | future | final | episode
+  int k = 4;
+};
+
+struct Stage {
+  std::string action_space = "A3";
+  std::int64_t episodes = 0;
+  bool init_from_previous = true;
+};
+
+enum class CurriculumType { kNone, kConsecutive, kEvaluation };
+
+struct CurriculumSettings {
+  CurriculumType type = CurriculumType::kConsecutive;
+  double start = 0.20;  // also the fixed threshold when type is none
+  double floor = 0.02;
+  double large_step = 0.02, small_step = 0.01, switch_at = 0.11;
+  int count = 15;  // consecutive: successes in a row
+  // evaluation: every_steps env steps, `episodes` noise-free episodes, lower at success_rate.
+  std::int64_t every_steps = 1000;
+  int episodes = 100;
+  double success_rate = 0.95;
+};
+
+struct EvaluationSettings {
+  int episodes = 500;
+  // Never used by training: training seeds derive from `seed`, evaluation targets from this.
+  std::uint64_t seed = 987654321;
+  std::vector<double> thresholds = {0.20, 0.15, 0.10, 0.07, 0.05, 0.03, 0.02, 0.01};
+};
+
+struct ExperimentConfig {
+  std::string name = "experiment";
+  Algorithm algorithm = Algorithm::kSac;
+  Hyperparameters hp;
+  std::string reward = "sparse";  // sparse | dense | extra_dense
+  HerSettings her;
+  std::vector<Stage> stages;  // at least one; the top-level action_space/episodes make one
+  CurriculumSettings curriculum;
+  int max_tries = 1;
+  int num_envs = 32;
+  std::uint64_t seed = 1;
+  EvaluationSettings evaluation;
+  std::int64_t checkpoint_every = 2000;  // episodes
+  std::int64_t metrics_every = 100;      // episodes between metrics CSV rows
+  std::string target_mode = "whole_table";
+
+  std::int64_t totalEpisodes() const;
+};
+
+// "key=value" overrides with dotted keys (e.g. hyperparameters.batch_size=128), applied to the
+// YAML before validation. Throws std::invalid_argument with the offending key or value.
+ExperimentConfig parseExperimentConfig(const std::string& yaml_text,
+                                       const std::vector<std::string>& overrides = {});
+ExperimentConfig loadExperimentConfig(const std::string& path,
+                                      const std::vector<std::string>& overrides = {});
+// The override that makes the experiment train `total` episodes: the top-level episodes, or
+// the last stage's (the earlier stages keep theirs).
+std::string totalEpisodesOverride(const std::string& yaml_text, std::int64_t total);
+std::string readTextFile(const std::string& path);
+// The YAML text with the overrides applied (stored in checkpoints so a resume or an
+// evaluation sees exactly the configuration that trained).
+std::string applyOverrides(const std::string& yaml_text, const std::vector<std::string>& overrides);
+
+}  // namespace reach::agent

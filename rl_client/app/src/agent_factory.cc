@@ -1,0 +1,75 @@
+#include "reach/agent/agent_factory.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "reach/rl/sac.h"
+#include "reach/rl/td3.h"
+
+namespace reach::agent {
+
+rl::RewardFunction makeReward(const ExperimentConfig& c, double threshold) {
+  const auto type = rl::parseRewardType(c.reward);
+  if (!type) throw std::invalid_argument("unknown reward type " + c.reward);
+  return rl::RewardFunction{*type, threshold};
+}
+
+rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec& spec,
+                                    int goal_offset_in_obs, double threshold) {
+  const Hyperparameters& hp = c.hp;
+  rl::OffPolicyConfig a;
+  a.obs_dim = spec.obs_dim;
+  a.goal_dim = spec.goal_dim;
+  a.action_dim = spec.action_dim;
+  a.hidden = hp.hidden;
+  a.batch_size = hp.batch_size;
+  a.buffer_size = hp.buffer_size;
+  a.gamma = hp.gamma;
+  a.tau = hp.tau;
+  a.actor_lr = hp.actor_lr;
+  a.critic_lr = hp.critic_lr;
+  a.learning_starts = hp.learning_starts;
+  a.train_freq = hp.train_freq;
+  a.gradient_steps = hp.gradient_steps;
+  a.normalize = hp.normalize;
+  a.max_act_batch = std::max(c.num_envs, 1);
+  a.exploration_noise = hp.exploration_noise;
+  a.policy_noise = hp.policy_noise;
+  a.noise_clip = hp.noise_clip;
+  a.policy_delay = hp.policy_delay;
+  a.random_action_fraction = hp.random_action_fraction;
+  a.fixed_alpha = hp.entropy_coef;
+  a.initial_alpha = hp.initial_alpha;
+  a.alpha_lr = hp.alpha_lr;
+  a.target_entropy = hp.target_entropy;
+  const auto strategy = rl::parseHerStrategy(c.her.strategy);
+  if (!strategy) throw std::invalid_argument("unknown HER strategy " + c.her.strategy);
+  a.her.strategy = *strategy;
+  a.her.k = c.her.k;
+  a.her.goal_offset_in_obs = goal_offset_in_obs;
+  // Several tries: an episode ends on success, so relabelled goals must recompute it.
+  a.her.terminate_on_success = c.max_tries > 1;
+  a.reward = makeReward(c, threshold);
+  a.seed = c.seed;
+  return a;
+}
+
+std::unique_ptr<rl::OffPolicyAgent> makeAgent(const ExperimentConfig& c, const rl::EnvSpec& spec,
+                                              int goal_offset_in_obs, double threshold) {
+  const rl::OffPolicyConfig a = makeAgentConfig(c, spec, goal_offset_in_obs, threshold);
+  switch (c.algorithm) {
+    case Algorithm::kTd3:
+      return std::make_unique<rl::Td3>(a);
+    case Algorithm::kSac:
+      return std::make_unique<rl::Sac>(a);
+    case Algorithm::kDdpg: {
+      // makeDdpgConfig fixes 10 % random actions; the experiment's setting wins.
+      rl::OffPolicyConfig d = rl::makeDdpgConfig(a);
+      d.random_action_fraction = c.hp.random_action_fraction;
+      return std::make_unique<rl::Td3>(d);
+    }
+  }
+  throw std::invalid_argument("unknown algorithm");
+}
+
+}  // namespace reach::agent

@@ -1,0 +1,90 @@
+#include "reach/agent/checkpoint_evaluation.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <stdexcept>
+
+#include "reach/agent/agent_factory.h"
+#include "reach/agent/checkpoint.h"
+#include "reach/agent/pictures.h"
+#include "reach/agent/trainer.h"
+#include "reach/agent/training_metrics.h"
+#include "reach/common/atomic_file.h"
+#include "reach/rl/binary_io.h"
+
+namespace fs = std::filesystem;
+
+namespace reach::agent {
+
+RunLabels labelsFor(const ExperimentConfig& c, const std::string& agent_space,
+                    std::int64_t training_episodes, double final_threshold) {
+  RunLabels l;
+  l.algorithm = algorithmName(c.algorithm);
+  std::transform(l.algorithm.begin(), l.algorithm.end(), l.algorithm.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+  l.joints = jointsLabel(agent_space);
+  l.reward = c.reward == "extra_dense" ? "extra dense" : c.reward;
+  l.her = c.her.strategy != "none" && c.her.k > 0;
+  l.episodes = training_episodes;
+  l.final_threshold = final_threshold;
+  return l;
+}
+
+EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
+                         const std::string& agent_space, std::int64_t training_episodes,
+                         EnvProvider& envs, const EvalOptions& o) {
+  const int episodes = o.episodes.value_or(c.evaluation.episodes);
+  const std::uint64_t seed = o.seed.value_or(c.evaluation.seed);
+  const auto targets = drawEvaluationTargets(episodes, seed);
+  EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed};
+  TargetedEnv env = envs.makeTargetedEnv(c, r);
+  const auto outcomes = runEvaluation(agent, *env.env, env.set_targets, targets);
+  std::vector<double> distances;
+  distances.reserve(outcomes.size());
+  for (const auto& e : outcomes) distances.push_back(e.distance);
+
+  EvalReport rep;
+  rep.summary = summarize(distances, c.evaluation.thresholds);
+  const RunLabels labels =
+      labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
+  rep.markdown = markdownTable(labels, rep.summary);
+  fs::create_directories(o.out_dir);
+  const fs::path d(o.out_dir);
+  rep.json_path = (d / "eval.json").string();
+  rep.markdown_path = (d / "eval.md").string();
+  rep.targets_picture = (d / "eval_targets.png").string();
+  writeFileAtomically(rep.json_path, evaluationJson(labels, rep.summary, seed, outcomes));
+  writeFileAtomically(rep.markdown_path, rep.markdown);
+  const std::string title = c.name + ": " + labels.algorithm + " joints " + labels.joints + ", " +
+                            std::to_string(episodes) + " evaluation targets";
+  writeTargetsPicture(rep.targets_picture, outcomes, title);
+  if (!o.metrics_csv.empty() && fs::exists(o.metrics_csv)) {
+    rep.curves_picture = (d / "learning_curves.png").string();
+    writeLearningCurves(rep.curves_picture, readMetricsCsv(o.metrics_csv),
+                        c.name + ": learning curves");
+  }
+  return rep;
+}
+
+EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions o) {
+  const auto located = CheckpointDir::locate(dir);
+  if (!located) throw std::runtime_error("no checkpoint (MANIFEST.json) in " + dir);
+  const auto files = CheckpointDir(*located).latest();
+  if (!files) throw std::runtime_error("no checkpoint in " + *located);
+  const std::string yaml = rl::loadBytes(files->config);
+  const ExperimentConfig c = parseExperimentConfig(yaml);
+  const std::string space = agentSpaceForStage(c, files->stage);
+  // The spec comes from an env of the final space; the agent's state from the checkpoint.
+  EnvRequest r{space, space, 1, c.evaluation.seed};
+  auto probe = envs.makeEnv(c, r);
+  auto agent = makeAgent(c, probe->spec(), envs.goalOffsetInObs(), c.curriculum.start);
+  probe.reset();
+  agent->load(files->agent);
+  const fs::path run_dir = fs::path(*located).parent_path();
+  if (o.out_dir.empty()) o.out_dir = (run_dir / "eval").string();
+  if (o.metrics_csv.empty()) o.metrics_csv = metricsCsvOf(run_dir.string());
+  return evaluateAgent(*agent, c, space, files->episodes, envs, o);
+}
+
+}  // namespace reach::agent

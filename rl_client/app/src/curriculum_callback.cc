@@ -1,0 +1,77 @@
+#include "reach/agent/curriculum_callback.h"
+
+namespace reach::agent {
+
+void applyThreshold(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env, rl::VecGoalEnv* eval_env,
+                    double threshold) {
+  rl::RewardFunction r = agent.rewardFunction();
+  r.threshold = threshold;
+  agent.setRewardFunction(r);
+  env.setRewardFunction(r);
+  if (eval_env) eval_env->setRewardFunction(r);
+}
+
+CurriculumCallback::CurriculumCallback(Curriculum& curriculum, rl::VecGoalEnv& env,
+                                       rl::VecGoalEnv* eval_env, TrainCounters& counters,
+                                       RollingStats& rolling)
+    : curriculum_(curriculum),
+      env_(env),
+      eval_env_(eval_env),
+      counters_(counters),
+      rolling_(rolling) {}
+
+void CurriculumCallback::setMetrics(MetricsCsv* csv, std::int64_t every,
+                                    std::function<double()> wall_time) {
+  csv_ = csv;
+  metrics_every_ = every;
+  wall_time_ = std::move(wall_time);
+}
+
+void CurriculumCallback::setProgress(ProgressDisplay* progress, std::int64_t total_episodes,
+                                     int stages) {
+  progress_ = progress;
+  total_episodes_ = total_episodes;
+  stages_ = stages;
+}
+
+ProgressInfo CurriculumCallback::progressInfo() const {
+  ProgressInfo p;
+  p.episodes = counters_.episodes;
+  p.total_episodes = total_episodes_;
+  p.threshold = curriculum_.threshold();
+  p.rolling_success = rolling_.successRate();
+  p.rolling_distance = rolling_.meanDistance();
+  p.stage = counters_.stage;
+  p.stages = stages_;
+  return p;
+}
+
+void CurriculumCallback::onEpisodeEnd(rl::OffPolicyAgent& agent,
+                                      const rl::EpisodeSummary& episode) {
+  ++counters_.episodes;
+  ++counters_.stage_episodes;
+  rolling_.add(episode.success, episode.final_distance);
+  if (curriculum_.recordEpisode(episode.success)) {
+    applyThreshold(agent, env_, eval_env_, curriculum_.threshold());
+    ++changes_;
+  }
+  if (csv_ && counters_.episodes % metrics_every_ == 0) {
+    csv_->append(MetricsRow{counters_.episodes, agent.envSteps(), agent.updates(),
+                            curriculum_.threshold(), rolling_.successRate(),
+                            rolling_.meanDistance(), wall_time_ ? wall_time_() : 0.0});
+  }
+}
+
+bool CurriculumCallback::onStep(rl::OffPolicyAgent& agent) {
+  if (eval_env_ && curriculum_.evaluationDue(agent.envSteps())) {
+    const rl::EvaluationResult r = agent.evaluate(*eval_env_, curriculum_.evaluationEpisodes());
+    if (curriculum_.reportEvaluation(agent.envSteps(), r.success_rate)) {
+      applyThreshold(agent, env_, eval_env_, curriculum_.threshold());
+      ++changes_;
+    }
+  }
+  if (progress_) progress_->update(progressInfo());
+  return counters_.stage_episodes < stop_at_ && !interrupted();
+}
+
+}  // namespace reach::agent

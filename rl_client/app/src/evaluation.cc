@@ -1,0 +1,161 @@
+#include "reach/agent/evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <stdexcept>
+
+#include "reach/common/rng.h"
+
+namespace reach::agent {
+namespace {
+
+constexpr double kBaseX = 0.017, kBaseY = 0.4, kBaseRadius = 0.2;
+
+std::string centimetres(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%gcm", std::round(metres * 1000.0) / 10.0);
+  return buf;
+}
+
+std::string fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<TargetXyz> drawEvaluationTargets(int n, std::uint64_t seed, double target_z) {
+  Rng rng(seed);
+  std::vector<TargetXyz> targets;
+  targets.reserve(n);
+  while (static_cast<int>(targets.size()) < n) {
+    const double x = rng.uniform(-0.44, 0.48);
+    const double y = rng.uniform(-0.48, 0.44);
+    if (std::hypot(x - kBaseX, y - kBaseY) >= kBaseRadius) targets.push_back({x, y, target_z});
+  }
+  return targets;
+}
+
+std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
+                                          const SetTargets& set_targets,
+                                          const std::vector<TargetXyz>& targets) {
+  const rl::EnvSpec spec = env.spec();
+  const int n = env.numEnvs();
+  env.setRewardFunction(agent.rewardFunction());
+  rl::GoalObservationBatch obs;
+  obs.resize(spec, n);
+  rl::StepBatch step;
+  step.resize(spec, n);
+  rl::MatR actions(spec.action_dim, n);
+  std::vector<std::uint8_t> all(n, 1), open(n, 0);
+  const std::vector<std::optional<std::uint64_t>> no_seeds(n);
+  std::vector<EpisodeOutcome> out(targets.size());
+  for (std::size_t first = 0; first < targets.size(); first += n) {
+    const int wave = static_cast<int>(std::min<std::size_t>(n, targets.size() - first));
+    set_targets(std::vector<TargetXyz>(targets.begin() + first, targets.begin() + first + wave));
+    env.reset(all, no_seeds, obs);
+    // Envs beyond the wave step along on targets of their own and are ignored.
+    std::fill(open.begin(), open.end(), 0);
+    std::fill(open.begin(), open.begin() + wave, 1);
+    int remaining = wave;
+    for (int t = 1; remaining > 0; ++t) {
+      agent.act(obs, true, actions);
+      env.step(actions, step);
+      for (int i = 0; i < wave; ++i) {
+        if (!open[i] || !(step.terminated[i] || step.truncated[i])) continue;
+        open[i] = 0;
+        --remaining;
+        out[first + i] = EpisodeOutcome{targets[first + i], step.distance(i), t};
+      }
+      if (t > 10000) throw std::runtime_error("evaluation: episodes do not end");
+      obs.observation = step.obs.observation;
+      obs.achieved_goal = step.obs.achieved_goal;
+      obs.desired_goal = step.obs.desired_goal;
+      // Finished envs keep stepping from their final state; they are not counted again.
+    }
+  }
+  return out;
+}
+
+EvaluationSummary summarize(const std::vector<double>& distances,
+                            const std::vector<double>& thresholds) {
+  EvaluationSummary s;
+  s.episodes = static_cast<int>(distances.size());
+  s.thresholds = thresholds;
+  s.success.assign(thresholds.size(), 0.0);
+  if (distances.empty()) return s;
+  const double n = static_cast<double>(distances.size());
+  s.mean_distance = std::accumulate(distances.begin(), distances.end(), 0.0) / n;
+  double ss = 0.0;
+  for (double d : distances) ss += (d - s.mean_distance) * (d - s.mean_distance);
+  s.std_distance = std::sqrt(ss / n);
+  std::vector<double> sorted = distances;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t m = sorted.size() / 2;
+  s.median_distance = sorted.size() % 2 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
+  s.max_distance = sorted.back();
+  for (std::size_t k = 0; k < thresholds.size(); ++k) {
+    const auto hits = std::count_if(distances.begin(), distances.end(),
+                                    [&](double d) { return d < thresholds[k]; });
+    s.success[k] = static_cast<double>(hits) / n;
+  }
+  return s;
+}
+
+std::string jointsLabel(const std::string& action_space) {
+  if (action_space == "A1" || action_space == "a1") return "1-3";
+  if (action_space == "A2" || action_space == "a2") return "1-3,5";
+  if (action_space == "A3" || action_space == "a3") return "1-6";
+  return action_space;
+}
+
+std::string markdownTable(const RunLabels& labels, const EvaluationSummary& s) {
+  std::string header = "| algo | joints | reward | HER | avg d |";
+  std::string rule = "|------|--------|--------|-----|-------|";
+  std::string row = "| " + labels.algorithm + " | " + labels.joints + " | " + labels.reward +
+                    " | " + (labels.her ? "yes" : "no") + " | " + fixed(s.mean_distance, 3) + " |";
+  for (std::size_t k = 0; k < s.thresholds.size(); ++k) {
+    const std::string name = centimetres(s.thresholds[k]);
+    header += " " + name + " |";
+    rule += std::string(name.size() + 2, '-') + "|";
+    row += " " + fixed(s.success[k], 3) + " |";
+  }
+  header += " episodes |";
+  rule += "----------|";
+  row += " " + std::to_string(labels.episodes) + " |";
+  return header + "\n" + rule + "\n" + row + "\n";
+}
+
+std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
+                           std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes) {
+  nlohmann::json j;
+  j["algorithm"] = labels.algorithm;
+  j["joints"] = labels.joints;
+  j["reward"] = labels.reward;
+  j["her"] = labels.her;
+  j["training_episodes"] = labels.episodes;
+  j["final_threshold"] = labels.final_threshold;
+  j["evaluation_seed"] = eval_seed;
+  j["episodes"] = s.episodes;
+  j["mean_distance"] = s.mean_distance;
+  j["std_distance"] = s.std_distance;
+  j["median_distance"] = s.median_distance;
+  j["max_distance"] = s.max_distance;
+  nlohmann::json rates = nlohmann::json::array();
+  for (std::size_t k = 0; k < s.thresholds.size(); ++k) {
+    rates.push_back({{"threshold", s.thresholds[k]}, {"success_rate", s.success[k]}});
+  }
+  j["success"] = rates;
+  nlohmann::json eps = nlohmann::json::array();
+  for (const auto& o : outcomes) {
+    eps.push_back({{"target", o.target}, {"distance", o.distance}, {"steps", o.steps}});
+  }
+  j["outcomes"] = eps;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace reach::agent

@@ -1,0 +1,360 @@
+#include "reach/agent/experiment_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "reach/common/action_space.h"
+
+namespace reach::agent {
+namespace {
+
+[[noreturn]] void fail(const std::string& key, const std::string& what) {
+  throw std::invalid_argument("config: " + key + ": " + what);
+}
+
+// A YAML mapping read key by key; keys never asked for are reported as unknown, so a typo
+// fails loudly instead of silently falling back to a default.
+class Section {
+ public:
+  Section(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(pathTo(""), "expected a mapping");
+  }
+
+  bool has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+  std::string pathTo(const std::string& key) const {
+    return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
+  }
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    return node_.IsMap() ? node_[key] : YAML::Node();
+  }
+
+  template <typename T>
+  void get(const std::string& key, T& out) {
+    YAML::Node v = raw(key);
+    if (!v) return;
+    try {
+      out = v.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(pathTo(key), "bad value '" + YAML::Dump(v) + "'");
+    }
+  }
+  template <typename T>
+  void get(const std::string& key, T& out, const std::function<bool(const T&)>& ok,
+           const char* expectation) {
+    get(key, out);
+    if (has(key) && !ok(out)) fail(pathTo(key), std::string("must be ") + expectation);
+  }
+  void require(const std::string& key, bool ok, const char* expectation) const {
+    if (!ok) fail(pathTo(key), std::string("must be ") + expectation);
+  }
+
+  void rejectUnknown() const {
+    if (!node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!seen_.count(key)) fail(pathTo(key), "unknown key");
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+const auto positive = [](const double& v) { return v > 0.0; };
+const auto unit = [](const double& v) { return v > 0.0 && v <= 1.0; };
+const auto fraction = [](const double& v) { return v >= 0.0 && v <= 1.0; };
+const auto nonneg = [](const double& v) { return v >= 0.0; };
+const auto atLeastOne = [](const int& v) { return v >= 1; };
+
+void parseHyperparameters(Section s, Hyperparameters& hp) {
+  if (s.has("lr")) {
+    double lr = 0;
+    s.get<double>("lr", lr, positive, "> 0");
+    hp.actor_lr = hp.critic_lr = lr;
+  }
+  s.get<double>("actor_lr", hp.actor_lr, positive, "> 0");
+  s.get<double>("critic_lr", hp.critic_lr, positive, "> 0");
+  s.get<int>("buffer_size", hp.buffer_size, atLeastOne, ">= 1");
+  s.get<int>("batch_size", hp.batch_size, atLeastOne, ">= 1");
+  s.get<double>("gamma", hp.gamma, unit, "in (0, 1]");
+  s.get<double>("tau", hp.tau, unit, "in (0, 1]");
+  s.get("hidden", hp.hidden);
+  s.require("hidden", !hp.hidden.empty(), "a non-empty list of widths");
+  for (int w : hp.hidden) s.require("hidden", w >= 1 && w <= 4096, "widths in 1..4096");
+  s.get<std::int64_t>(
+      "learning_starts", hp.learning_starts, [](const std::int64_t& v) { return v >= 0; }, ">= 0");
+  s.get<int>("train_freq", hp.train_freq, atLeastOne, ">= 1");
+  s.get<int>(
+      "gradient_steps", hp.gradient_steps, [](const int& v) { return v >= 0; }, ">= 0");
+  s.get<bool>("normalize", hp.normalize);
+  s.get<double>("exploration_noise", hp.exploration_noise, nonneg, ">= 0");
+  s.get<double>("policy_noise", hp.policy_noise, nonneg, ">= 0");
+  s.get<double>("noise_clip", hp.noise_clip, nonneg, ">= 0");
+  s.get<int>("policy_delay", hp.policy_delay, atLeastOne, ">= 1");
+  s.get<double>("random_action_fraction", hp.random_action_fraction, fraction, "in [0, 1]");
+  if (YAML::Node e = s.raw("entropy_coef")) {
+    if (e.IsScalar() && e.Scalar() == "auto") {
+      hp.entropy_coef.reset();
+    } else {
+      double v = 0;
+      s.get<double>("entropy_coef", v, positive, "'auto' or > 0");
+      hp.entropy_coef = v;
+    }
+  }
+  s.get<double>("initial_alpha", hp.initial_alpha, positive, "> 0");
+  s.get<double>("alpha_lr", hp.alpha_lr, positive, "> 0");
+  if (s.has("target_entropy")) {
+    double v = 0;
+    s.get("target_entropy", v);
+    hp.target_entropy = v;
+  }
+  s.rejectUnknown();
+  s.require("batch_size", hp.batch_size <= hp.buffer_size, "<= buffer_size");
+}
+
+void parseHer(Section s, HerSettings& her) {
+  s.get<std::string>(
+      "strategy", her.strategy,
+      [](const std::string& v) {
+        return v == "none" || v == "future" || v == "final" || v == "episode";
+      },
+      "none, future, final or episode");
+  s.get<int>(
+      "k", her.k, [](const int& v) { return v >= 0 && v <= 64; }, "in 0..64");
+  s.rejectUnknown();
+}
+
+bool knownActionSpace(const std::string& name) { return findActionSpace(name).has_value(); }
+
+Stage parseStage(Section s) {
+  Stage st;
+  s.get<std::string>("action_space", st.action_space, knownActionSpace, "A1, A2 or A3");
+  s.get<std::int64_t>(
+      "episodes", st.episodes, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
+  s.require("episodes", s.has("episodes"), "given for every stage");
+  s.get("init_from_previous", st.init_from_previous);
+  s.rejectUnknown();
+  return st;
+}
+
+// `steps` / `step`: one number (the same step everywhere) or {large, small, switch_at}.
+void parseSteps(Section& parent, const std::string& key, CurriculumSettings& c) {
+  YAML::Node v = parent.raw(key);
+  if (!v) return;
+  if (v.IsScalar()) {
+    parent.get<double>(key, c.large_step, positive, "> 0");
+    c.small_step = c.large_step;
+    return;
+  }
+  Section s(v, parent.pathTo(key));
+  s.get<double>("large", c.large_step, positive, "> 0");
+  s.get<double>("small", c.small_step, positive, "> 0");
+  s.get<double>("switch_at", c.switch_at, positive, "> 0");
+  s.rejectUnknown();
+}
+
+void parseCurriculum(Section s, CurriculumSettings& c) {
+  std::string type = "consecutive";
+  s.get<std::string>(
+      "type", type,
+      [](const std::string& v) { return v == "none" || v == "consecutive" || v == "evaluation"; },
+      "none, consecutive or evaluation");
+  if (type == "none") {
+    c.type = CurriculumType::kNone;
+    s.get<double>("threshold", c.start, positive, "> 0");
+    c.floor = c.start;
+  } else {
+    s.get<double>("start", c.start, positive, "> 0");
+    s.get<double>("floor", c.floor, positive, "> 0");
+    s.require("floor", c.floor <= c.start, "<= start");
+  }
+  if (type == "consecutive") {
+    c.type = CurriculumType::kConsecutive;
+    s.get<int>("count", c.count, atLeastOne, ">= 1");
+    parseSteps(s, "steps", c);
+  } else if (type == "evaluation") {
+    c.type = CurriculumType::kEvaluation;
+    s.get<std::int64_t>(
+        "every_steps", c.every_steps, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
+    s.get<int>("episodes", c.episodes, atLeastOne, ">= 1");
+    s.get<double>("success_rate", c.success_rate, unit, "in (0, 1]");
+    parseSteps(s, "step", c);
+  }
+  s.rejectUnknown();
+}
+
+void parseEvaluation(Section s, EvaluationSettings& e) {
+  s.get<int>("episodes", e.episodes, atLeastOne, ">= 1");
+  s.get("seed", e.seed);
+  s.get("thresholds", e.thresholds);
+  s.require("thresholds", !e.thresholds.empty(), "a non-empty list");
+  for (double t : e.thresholds) s.require("thresholds", t > 0.0, "positive distances in m");
+  s.rejectUnknown();
+}
+
+Algorithm parseAlgorithm(Section& s) {
+  std::string name = "sac";
+  s.get<std::string>(
+      "algorithm", name,
+      [](const std::string& v) { return v == "td3" || v == "sac" || v == "ddpg"; },
+      "td3, sac or ddpg");
+  if (name == "td3") return Algorithm::kTd3;
+  if (name == "ddpg") return Algorithm::kDdpg;
+  return Algorithm::kSac;
+}
+
+void parseStages(Section& root, ExperimentConfig& c) {
+  const bool top = root.has("action_space") || root.has("episodes");
+  if (YAML::Node stages = root.raw("stages")) {
+    if (top) fail("stages", "give either stages or the top-level action_space/episodes");
+    if (!stages.IsSequence() || stages.size() == 0) fail("stages", "must be a non-empty list");
+    for (std::size_t i = 0; i < stages.size(); ++i) {
+      c.stages.push_back(parseStage(Section(stages[i], "stages." + std::to_string(i))));
+    }
+    c.stages.front().init_from_previous = false;
+    return;
+  }
+  Stage st;
+  st.episodes = 18000;
+  root.get<std::string>("action_space", st.action_space, knownActionSpace, "A1, A2 or A3");
+  root.get<std::int64_t>(
+      "episodes", st.episodes, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
+  st.init_from_previous = false;
+  c.stages.push_back(st);
+}
+
+ExperimentConfig parseRoot(const YAML::Node& node) {
+  if (!node.IsMap()) fail("(root)", "expected a mapping");
+  Section root(node, "");
+  ExperimentConfig c;
+  root.get("name", c.name);
+  c.algorithm = parseAlgorithm(root);
+  if (c.algorithm == Algorithm::kDdpg) c.hp.random_action_fraction = 0.1;
+  parseHyperparameters(Section(root.raw("hyperparameters"), "hyperparameters"), c.hp);
+  root.get<std::string>(
+      "reward", c.reward,
+      [](const std::string& v) { return v == "sparse" || v == "dense" || v == "extra_dense"; },
+      "sparse, dense or extra_dense");
+  parseHer(Section(root.raw("her"), "her"), c.her);
+  parseStages(root, c);
+  parseCurriculum(Section(root.raw("curriculum"), "curriculum"), c.curriculum);
+  root.get<int>(
+      "max_tries", c.max_tries, [](const int& v) { return v >= 1 && v <= 100; }, "in 1..100");
+  root.get<int>(
+      "num_envs", c.num_envs, [](const int& v) { return v >= 1 && v <= 1024; }, "in 1..1024");
+  root.get("seed", c.seed);
+  parseEvaluation(Section(root.raw("evaluation"), "evaluation"), c.evaluation);
+  root.get<std::int64_t>(
+      "checkpoint_every", c.checkpoint_every, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
+  root.get<std::int64_t>(
+      "metrics_every", c.metrics_every, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
+  root.get<std::string>(
+      "target_mode", c.target_mode,
+      [](const std::string& v) { return v == "whole_table" || v == "half_table" || v == "fixed"; },
+      "whole_table, half_table or fixed");
+  root.rejectUnknown();
+  return c;
+}
+
+YAML::Node loadYaml(const std::string& text) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(std::string("config: YAML syntax: ") + e.what());
+  }
+}
+
+void applyOverride(YAML::Node& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) fail(assignment, "--set expects key=value");
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value = loadYaml(assignment.substr(eq + 1));
+  YAML::Node cur = root;
+  std::stringstream parts(key);
+  std::string part, next;
+  std::getline(parts, part, '.');
+  while (std::getline(parts, next, '.')) {
+    YAML::Node child = cur.IsSequence() ? cur[std::stoul(part)] : cur[part];
+    if (!child || child.IsNull()) {
+      cur[part] = YAML::Node(YAML::NodeType::Map);
+      child = cur[part];
+    }
+    cur.reset(child);
+    part = next;
+  }
+  if (cur.IsSequence()) {
+    cur[std::stoul(part)] = value;
+  } else {
+    cur[part] = value;
+  }
+}
+
+}  // namespace
+
+const char* algorithmName(Algorithm a) {
+  switch (a) {
+    case Algorithm::kTd3:
+      return "td3";
+    case Algorithm::kSac:
+      return "sac";
+    case Algorithm::kDdpg:
+      return "ddpg";
+  }
+  return "?";
+}
+
+std::int64_t ExperimentConfig::totalEpisodes() const {
+  std::int64_t n = 0;
+  for (const auto& s : stages) n += s.episodes;
+  return n;
+}
+
+std::string applyOverrides(const std::string& yaml_text,
+                           const std::vector<std::string>& overrides) {
+  YAML::Node root = loadYaml(yaml_text);
+  if (overrides.empty()) return yaml_text;
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  for (const auto& o : overrides) applyOverride(root, o);
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+ExperimentConfig parseExperimentConfig(const std::string& yaml_text,
+                                       const std::vector<std::string>& overrides) {
+  return parseRoot(loadYaml(applyOverrides(yaml_text, overrides)));
+}
+
+std::string totalEpisodesOverride(const std::string& yaml_text, std::int64_t total) {
+  const ExperimentConfig c = parseExperimentConfig(yaml_text);
+  if (!loadYaml(yaml_text)["stages"]) return "episodes=" + std::to_string(total);
+  const std::int64_t before = c.totalEpisodes() - c.stages.back().episodes;
+  if (total <= before) {
+    fail("episodes", "the earlier stages already take " + std::to_string(before));
+  }
+  return "stages." + std::to_string(c.stages.size() - 1) +
+         ".episodes=" + std::to_string(total - before);
+}
+
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument("config: cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ExperimentConfig loadExperimentConfig(const std::string& path,
+                                      const std::vector<std::string>& overrides) {
+  return parseExperimentConfig(readTextFile(path), overrides);
+}
+
+}  // namespace reach::agent

@@ -1,0 +1,184 @@
+// reach-agent: trains TD3/SAC/DDPG agents against reach-server and evaluates them.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "reach/agent/checkpoint.h"
+#include "reach/agent/checkpoint_evaluation.h"
+#include "reach/agent/experiment_config.h"
+#include "reach/agent/reach_env_provider.h"
+#include "reach/agent/trainer.h"
+#include "reach/common/child_process.h"
+#include "reach/rl/binary_io.h"
+
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+
+extern "C" void onSignal(int) { g_interrupt.store(true); }
+
+struct CommonArgs {
+  std::vector<std::string> servers;
+  std::optional<std::uint64_t> seed;
+  std::string out;
+};
+
+// The servers to use: the given ones, or a local headless reach-server for this run.
+struct Servers {
+  std::optional<reach::LocalReachServer> local;
+  std::vector<std::string> addresses;
+};
+
+Servers connect(const std::vector<std::string>& given) {
+  Servers s;
+  if (!given.empty()) {
+    s.addresses = given;
+    return s;
+  }
+  // One batch thread: the learner takes the other core.
+  s.local = reach::startLocalReachServer(
+      "", {"--threads", "1", "--max-sessions", "512", "--log-level", "warn"},
+      std::chrono::seconds(30));
+  std::fprintf(stderr, "reach-agent: started local reach-server on %s\n", s.local->address.c_str());
+  s.addresses = {s.local->address};
+  return s;
+}
+
+void printReport(const reach::agent::EvalReport& r) {
+  std::printf("\n%s\n", r.markdown.c_str());
+  std::printf("average distance %.4f m (std %.4f, median %.4f) over %d episodes\n",
+              r.summary.mean_distance, r.summary.std_distance, r.summary.median_distance,
+              r.summary.episodes);
+  std::printf("evaluation: %s\n            %s\npictures:   %s\n", r.json_path.c_str(),
+              r.markdown_path.c_str(), r.targets_picture.c_str());
+  if (!r.curves_picture.empty()) std::printf("            %s\n", r.curves_picture.c_str());
+}
+
+struct TrainArgs {
+  std::string config;
+  bool resume = false;
+  std::optional<std::int64_t> episodes;
+  std::vector<std::string> sets;
+  bool skip_eval = false;
+};
+
+// The experiment's YAML: from --config, or from the checkpoint on --resume; then --set,
+// --seed and --episodes on top.
+std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::string& out) {
+  std::string yaml;
+  if (t.resume && t.config.empty()) {
+    const auto files = reach::agent::CheckpointDir(reach::agent::checkpointDirOf(out)).latest();
+    if (!files) throw std::runtime_error("--resume: no checkpoint under " + out);
+    yaml = reach::rl::loadBytes(files->config);
+  } else {
+    yaml = reach::agent::readTextFile(t.config);
+  }
+  std::vector<std::string> sets = t.sets;
+  if (c.seed) sets.push_back("seed=" + std::to_string(*c.seed));
+  if (t.episodes) {
+    sets.push_back(
+        reach::agent::totalEpisodesOverride(reach::agent::applyOverrides(yaml, sets), *t.episodes));
+  }
+  return reach::agent::applyOverrides(yaml, sets);
+}
+
+int runTrain(const TrainArgs& t, const CommonArgs& c) {
+  using namespace reach::agent;
+  if (t.config.empty() && !t.resume) throw std::runtime_error("train: --config is required");
+  std::string out = c.out;
+  if (out.empty()) {
+    if (t.config.empty()) throw std::runtime_error("--resume without --config needs --out");
+    out = "runs/" + std::filesystem::path(t.config).stem().string();
+  }
+  const std::string yaml = experimentYaml(t, c, out);
+  const ExperimentConfig config = parseExperimentConfig(yaml);
+  Servers servers = connect(c.servers);
+  ReachEnvProvider envs(servers.addresses);
+  TrainOptions o;
+  o.out_dir = out;
+  o.resume = t.resume;
+  o.interactive_progress = isatty(fileno(stderr)) != 0;
+  o.interrupt = &g_interrupt;
+  std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),
+               algorithmName(config.algorithm), static_cast<long long>(config.totalEpisodes()),
+               out.c_str());
+  TrainOutcome r = train(config, yaml, envs, o);
+  std::fprintf(stderr,
+               "reach-agent: %s after %lld episodes, %lld env steps, %lld updates in %.1f s "
+               "(this run %.1f s); threshold %.3f m; checkpoint %s\n",
+               r.completed ? "finished" : "interrupted", static_cast<long long>(r.episodes),
+               static_cast<long long>(r.env_steps), static_cast<long long>(r.updates),
+               r.wall_time_s, r.session_time_s, r.final_threshold, r.checkpoint_dir.c_str());
+  if (!r.completed) {
+    std::fprintf(stderr, "reach-agent: continue with --resume --out %s\n", out.c_str());
+    return 130;
+  }
+  if (t.skip_eval) return 0;
+  EvalOptions e;
+  e.out_dir = (std::filesystem::path(out) / "eval").string();
+  e.metrics_csv = r.metrics_csv;
+  e.seed = std::nullopt;
+  printReport(evaluateAgent(*r.agent, config, r.agent_space, r.episodes, envs, e));
+  return 0;
+}
+
+int runEval(const std::string& checkpoint, std::optional<int> episodes, const CommonArgs& c) {
+  using namespace reach::agent;
+  Servers servers = connect(c.servers);
+  ReachEnvProvider envs(servers.addresses);
+  EvalOptions e;
+  e.out_dir = c.out;
+  e.episodes = episodes;
+  e.seed = c.seed;
+  printReport(evaluateCheckpoint(checkpoint, envs, e));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reach-agent: reinforcement learning for the Reach arm (TD3, SAC, DDPG + HER)"};
+  app.require_subcommand(1);
+  CommonArgs common;
+  TrainArgs targs;
+  auto* train = app.add_subcommand("train", "train an experiment, then evaluate it");
+  train->add_option("--config", targs.config, "experiment YAML (rl_client/experiments/)")
+      ->check(CLI::ExistingFile);
+  train->add_option("--server", common.servers,
+                    "reach-server HOST:PORT (repeat to spread sessions); none: start a local one");
+  train->add_option("--out", common.out, "run directory (default runs/<config name>)");
+  train->add_flag("--resume", targs.resume, "continue from the run directory's checkpoint");
+  train->add_option("--seed", common.seed, "training seed (overrides the config)");
+  train->add_option("--episodes", targs.episodes, "total training episodes")
+      ->check(CLI::PositiveNumber);
+  train->add_option("--set", targs.sets, "override a config value: key.path=value");
+  train->add_flag("--skip-eval", targs.skip_eval, "no evaluation at the end");
+
+  std::string checkpoint;
+  std::optional<int> eval_episodes;
+  auto* eval = app.add_subcommand("eval", "evaluate a checkpoint on fixed targets");
+  eval->add_option("--checkpoint", checkpoint, "run or checkpoint directory")->required();
+  eval->add_option("--episodes", eval_episodes, "evaluation episodes (default: config, 500)")
+      ->check(CLI::PositiveNumber);
+  eval->add_option("--server", common.servers, "reach-server HOST:PORT; none: a local one");
+  eval->add_option("--seed", common.seed, "evaluation seed (default: the config's)");
+  eval->add_option("--out", common.out, "report directory (default <run>/eval)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    if (*train) return runTrain(targs, common);
+    return runEval(checkpoint, eval_episodes, common);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "reach-agent: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,103 @@
+#pragma once
+// Environment interfaces in the style of a Gymnasium goal env. Actions are normalised to
+// [-1, 1]^n; the environment maps them to joint targets. GoalEnv is one episode at a time;
+// VecGoalEnv steps N environments together (over gRPC: one session per environment) and is
+// what the trainer drives. SerialVecEnv adapts a set of GoalEnvs.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "reach/rl/reward.h"
+#include "reach/rl/tensor.h"
+
+namespace reach::rl {
+
+struct EnvSpec {
+  int obs_dim = 0;
+  int goal_dim = 0;
+  int action_dim = 0;
+  int max_episode_steps = 1;  // truncation limit
+};
+
+struct GoalObservation {
+  std::vector<double> observation, achieved_goal, desired_goal;
+};
+
+struct StepInfo {
+  double distance = 0.0;
+  bool success = false;
+};
+
+struct StepResult {
+  GoalObservation obs;
+  double reward = 0.0;
+  bool terminated = false;
+  bool truncated = false;
+  StepInfo info;
+};
+
+class GoalEnv {
+ public:
+  virtual ~GoalEnv() = default;
+  virtual EnvSpec spec() const = 0;
+  virtual GoalObservation reset(std::optional<std::uint64_t> seed = std::nullopt) = 0;
+  virtual StepResult step(std::span<const double> action) = 0;
+  // The curriculum moves the success threshold; rewards and info.success follow it.
+  virtual void setRewardFunction(const RewardFunction& reward) = 0;
+  virtual const RewardFunction& rewardFunction() const = 0;
+  // Vectorised over goal columns, as HER needs.
+  void computeReward(const ConstMatRef<Real>& achieved, const ConstMatRef<Real>& desired,
+                     Real* rewards) const {
+    rewardFunction().compute(achieved, desired, rewards);
+  }
+};
+
+// Observations of N environments, one column each.
+struct GoalObservationBatch {
+  MatR observation, achieved_goal, desired_goal;
+  void resize(const EnvSpec& spec, int n);
+};
+
+struct StepBatch {
+  GoalObservationBatch obs;
+  VecR reward, distance;
+  std::vector<std::uint8_t> terminated, truncated, success;
+  void resize(const EnvSpec& spec, int n);
+};
+
+class VecGoalEnv {
+ public:
+  virtual ~VecGoalEnv() = default;
+  virtual EnvSpec spec() const = 0;
+  virtual int numEnvs() const = 0;
+  // Resets environment i where mask[i] != 0 (seeds[i] when set) and writes its column of out.
+  virtual void reset(std::span<const std::uint8_t> mask,
+                     std::span<const std::optional<std::uint64_t>> seeds,
+                     GoalObservationBatch& out) = 0;
+  // actions: action_dim x N. No auto-reset: the caller resets finished environments.
+  virtual void step(const ConstMatRef<Real>& actions, StepBatch& out) = 0;
+  virtual void setRewardFunction(const RewardFunction& reward) = 0;
+  virtual const RewardFunction& rewardFunction() const = 0;
+};
+
+class SerialVecEnv final : public VecGoalEnv {
+ public:
+  explicit SerialVecEnv(std::vector<std::unique_ptr<GoalEnv>> envs);
+  EnvSpec spec() const override { return envs_.front()->spec(); }
+  int numEnvs() const override { return static_cast<int>(envs_.size()); }
+  void reset(std::span<const std::uint8_t> mask,
+             std::span<const std::optional<std::uint64_t>> seeds,
+             GoalObservationBatch& out) override;
+  void step(const ConstMatRef<Real>& actions, StepBatch& out) override;
+  void setRewardFunction(const RewardFunction& reward) override;
+  const RewardFunction& rewardFunction() const override { return envs_.front()->rewardFunction(); }
+  GoalEnv& env(int i) { return *envs_[i]; }
+
+ private:
+  std::vector<std::unique_ptr<GoalEnv>> envs_;
+  std::vector<double> action_;
+};
+
+}  // namespace reach::rl

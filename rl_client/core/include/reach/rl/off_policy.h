@@ -1,0 +1,152 @@
+#pragma once
+// The shared off-policy skeleton (after Stable-Baselines3's OffPolicyAlgorithm): experience
+// collection from a vectorised goal env, staging of running episodes, replay with HER,
+// observation normalisation, training rounds, evaluation and checkpoints. Algorithms (TD3,
+// DDPG, SAC) supply the policy and one gradient update on a sampled batch.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "reach/common/rng.h"
+#include "reach/rl/env.h"
+#include "reach/rl/her.h"
+#include "reach/rl/mlp.h"
+#include "reach/rl/normalizer.h"
+#include "reach/rl/replay_buffer.h"
+#include "reach/rl/reward.h"
+
+namespace reach::rl {
+
+struct OffPolicyConfig {
+  // Dimensions; TrainerFactory-style callers copy them from EnvSpec.
+  int obs_dim = 0, goal_dim = 0, action_dim = 0;
+  std::vector<int> hidden = {256, 256};
+  int batch_size = 256;
+  int buffer_size = 1'000'000;
+  double gamma = 0.98;
+  double tau = 0.005;  // Polyak factor for target networks
+  double actor_lr = 1e-3, critic_lr = 1e-3;
+  std::int64_t learning_starts = 100;  // env steps of uniform random actions before training
+  int train_freq = 1;                  // vector steps between training rounds
+  int gradient_steps = 1;              // updates per round
+  bool normalize = true;
+  double obs_clip = 5.0;
+  int max_act_batch = 256;  // columns per policy evaluation when acting
+  HerConfig her;
+  RewardFunction reward;
+  std::uint64_t seed = 0;
+
+  // TD3 / DDPG
+  double exploration_noise = 0.1;  // Gaussian std in normalised action units
+  double policy_noise = 0.2, noise_clip = 0.5;
+  int policy_delay = 2;
+  bool twin_critics = true;
+  double random_action_fraction = 0.0;  // DDPG's epsilon-random actions
+
+  // SAC: fixed_alpha set -> fixed entropy coefficient; otherwise tuned toward target_entropy
+  // (default -action_dim).
+  std::optional<double> fixed_alpha;
+  double initial_alpha = 1.0;
+  double alpha_lr = 3e-4;
+  std::optional<double> target_entropy;
+};
+
+struct EpisodeSummary {
+  int env_index = 0;
+  int length = 0;
+  double final_distance = 0.0;
+  bool success = false;
+  double episode_return = 0.0;
+};
+
+struct EvaluationResult {
+  int episodes = 0;
+  double success_rate = 0.0;
+  double mean_distance = 0.0;
+};
+
+class OffPolicyAgent;
+
+// Hooks into learn(); the app's curriculum and logging live here.
+class TrainingCallback {
+ public:
+  virtual ~TrainingCallback() = default;
+  virtual void onEpisodeEnd(OffPolicyAgent& /*agent*/, const EpisodeSummary& /*episode*/) {}
+  // After each vector step (and training round); return false to stop.
+  virtual bool onStep(OffPolicyAgent& /*agent*/) { return true; }
+};
+
+class OffPolicyAgent {
+ public:
+  OffPolicyAgent(std::string name, const OffPolicyConfig& config);
+  virtual ~OffPolicyAgent() = default;
+  OffPolicyAgent(const OffPolicyAgent&) = delete;
+  OffPolicyAgent& operator=(const OffPolicyAgent&) = delete;
+
+  // Collects total_env_steps more environment steps (counted over all envs), training as
+  // configured. Every reset is seeded from the agent's RNG, so a run is reproducible.
+  void learn(VecGoalEnv& env, std::int64_t total_env_steps, TrainingCallback* callback = nullptr);
+  // Actions (action_dim x N) for observations of N envs; exploration unless deterministic.
+  void act(const GoalObservationBatch& obs, bool deterministic, MatR& actions);
+  // `updates` gradient updates on batches from the replay buffer.
+  void train(int updates);
+  // Noise-free episodes on env (use a separate env from training for multi-step episodes).
+  EvaluationResult evaluate(VecGoalEnv& env, int episodes);
+
+  void storeEpisode(const EpisodeBuffer& episode);
+  void setRewardFunction(const RewardFunction& reward) { sampler_.reward() = reward; }
+  const RewardFunction& rewardFunction() const { return sampler_.reward(); }
+
+  // Nets, optimisers, normalisers, RNG, counters and the reward threshold; the replay buffer
+  // optionally (it is large and usually not needed to resume a curriculum).
+  void save(const std::string& path, bool include_replay = false) const;
+  void load(const std::string& path);
+
+  const std::string& name() const { return name_; }
+  const OffPolicyConfig& config() const { return config_; }
+  std::int64_t envSteps() const { return env_steps_; }
+  std::int64_t updates() const { return updates_; }
+  const ReplayBuffer& replay() const { return replay_; }
+  ReplayBuffer& replay() { return replay_; }
+  Rng& rng() { return rng_; }
+  // All trainable and target parameters, flattened (tests compare runs with it).
+  Vec<double> parameterVector() const;
+
+ protected:
+  // One gradient update; state_ holds the normalised [obs; goal] of the batch.
+  virtual void update(const Batch& batch) = 0;
+  // Writes n policy actions for the n columns of input (normalised [obs; goal]).
+  virtual void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) = 0;
+  virtual void saveModel(BinaryWriter& w) const = 0;
+  virtual void loadModel(BinaryReader& r) = 0;
+  virtual std::vector<const Mlp<Real>*> networks() const = 0;
+
+  int inputDim() const { return config_.obs_dim + config_.goal_dim; }
+  // Columns of state_ / next_state_ whose transition is not terminal, gathered into
+  // next_state_nt_; returns their count (targets are evaluated only for these).
+  int gatherNonTerminal(const Batch& batch);
+
+  OffPolicyConfig config_;
+  Rng rng_;
+  MatR state_, next_state_nt_;
+  std::vector<int> nonterminal_;
+  std::int64_t updates_ = 0;
+
+ private:
+  void normalizeInto(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& goal,
+                     MatRef<Real> out) const;
+  void randomActions(MatRef<Real> out);
+
+  std::string name_;
+  ReplayBuffer replay_;
+  HerSampler sampler_;
+  Normalizer obs_norm_, goal_norm_;
+  Batch batch_;
+  MatR act_input_, nt_obs_, nt_goal_;
+  Rng eval_rng_;
+  std::int64_t env_steps_ = 0;
+};
+
+}  // namespace reach::rl

@@ -1,0 +1,41 @@
+#pragma once
+// SAC (Haarnoja et al. 2018, with automatic entropy tuning): tanh-squashed Gaussian actor,
+// twin critics with Polyak targets, entropy coefficient either fixed or tuned toward a target
+// entropy (default -dim(A)).
+#include "reach/rl/adam.h"
+#include "reach/rl/off_policy.h"
+#include "reach/rl/squashed_gaussian.h"
+
+namespace reach::rl {
+
+class Sac final : public OffPolicyAgent {
+ public:
+  explicit Sac(const OffPolicyConfig& config);
+
+  double alpha() const { return std::exp(static_cast<double>(log_alpha_)); }
+  const Mlp<Real>& actor() const { return actor_; }
+
+ protected:
+  void update(const Batch& batch) override;
+  void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) override;
+  void saveModel(BinaryWriter& w) const override;
+  void loadModel(BinaryReader& r) override;
+  std::vector<const Mlp<Real>*> networks() const override;
+
+ private:
+  void computeTargets(const Batch& batch);
+  void updateCritics(const Batch& batch);
+  void updateActorAndAlpha(int batch_size);
+  void drawNoise(int n);
+
+  SquashedGaussian head_;
+  Mlp<Real> actor_;
+  Mlp<Real> critics_[2], critic_targets_[2];
+  Adam<Real> actor_opt_, critic_opts_[2], alpha_opt_;
+  Real log_alpha_ = 0, log_alpha_grad_ = 0;
+  double target_entropy_ = 0;
+  MatR eps_, action_, logp_, d_action_, d_logp_;
+  VecR y_;
+};
+
+}  // namespace reach::rl

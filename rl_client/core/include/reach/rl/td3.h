@@ -1,0 +1,42 @@
+#pragma once
+// TD3 (Fujimoto et al. 2018): twin critics, target policy smoothing with clipped noise, delayed
+// actor and target updates. DDPG (Lillicrap et al. 2016) is the same update with one critic,
+// no smoothing and no delay (makeDdpgConfig), plus a fraction of uniformly random actions.
+#include "reach/rl/adam.h"
+#include "reach/rl/off_policy.h"
+
+namespace reach::rl {
+
+class Td3 final : public OffPolicyAgent {
+ public:
+  explicit Td3(const OffPolicyConfig& config);
+
+  const Mlp<Real>& actor() const { return actor_; }
+  const Mlp<Real>& critic(int i) const { return critics_[i]; }
+
+ protected:
+  void update(const Batch& batch) override;
+  void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) override;
+  void saveModel(BinaryWriter& w) const override;
+  void loadModel(BinaryReader& r) override;
+  std::vector<const Mlp<Real>*> networks() const override;
+
+ private:
+  void computeTargets(const Batch& batch);
+  void updateCritics(const Batch& batch);
+  void updateActor(int batch_size);
+  int numCritics() const { return config_.twin_critics ? 2 : 1; }
+
+  Mlp<Real> actor_, actor_target_;
+  std::vector<Mlp<Real>> critics_, critic_targets_;
+  Adam<Real> actor_opt_;
+  std::vector<Adam<Real>> critic_opts_;
+  VecR y_;
+};
+
+// The paper's custom DDPG: TD3 machinery with a single critic, no target smoothing, no delay
+// and 10 % random actions.
+OffPolicyConfig makeDdpgConfig(OffPolicyConfig base);
+std::unique_ptr<Td3> makeDdpg(const OffPolicyConfig& base);
+
+}  // namespace reach::rl

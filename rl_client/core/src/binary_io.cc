@@ -1,0 +1,22 @@
+#include "reach/rl/binary_io.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "reach/common/atomic_file.h"
+
+namespace reach::rl {
+
+void saveBytes(const std::string& path, const std::string& bytes) {
+  writeFileAtomically(path, bytes);
+}
+
+std::string loadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace reach::rl

@@ -1,0 +1,275 @@
+#include "reach/rl/off_policy.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace reach::rl {
+namespace {
+
+constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint64_t kEvalStream = 2;
+
+TransitionDims dimsOf(const OffPolicyConfig& c) { return {c.obs_dim, c.goal_dim, c.action_dim}; }
+
+}  // namespace
+
+OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
+    : config_(config),
+      rng_(config.seed),
+      name_(std::move(name)),
+      replay_(dimsOf(config), config.buffer_size),
+      sampler_(config.her, config.reward),
+      obs_norm_(config.obs_dim, config.obs_clip),
+      goal_norm_(config.goal_dim, config.obs_clip),
+      batch_(dimsOf(config), config.batch_size),
+      eval_rng_(Rng::derived(config.seed, kEvalStream)) {
+  if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
+    throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
+  }
+  state_ = MatR::Zero(inputDim(), config.batch_size);
+  next_state_nt_ = MatR::Zero(inputDim(), config.batch_size);
+  nt_obs_ = MatR::Zero(config.obs_dim, config.batch_size);
+  nt_goal_ = MatR::Zero(config.goal_dim, config.batch_size);
+  act_input_ = MatR::Zero(inputDim(), config.max_act_batch);
+  nonterminal_.reserve(config.batch_size);
+}
+
+void OffPolicyAgent::normalizeInto(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& goal,
+                                   MatRef<Real> out) const {
+  if (config_.normalize) {
+    obs_norm_.normalize(obs, out.topRows(config_.obs_dim));
+    goal_norm_.normalize(goal, out.bottomRows(config_.goal_dim));
+  } else {
+    out.topRows(config_.obs_dim) = obs;
+    out.bottomRows(config_.goal_dim) = goal;
+  }
+}
+
+int OffPolicyAgent::gatherNonTerminal(const Batch& batch) {
+  nonterminal_.clear();
+  for (int j = 0; j < batch.size; ++j) {
+    if (batch.terminated(j) == 0) nonterminal_.push_back(j);
+  }
+  const int n = static_cast<int>(nonterminal_.size());
+  for (int k = 0; k < n; ++k) {
+    nt_obs_.col(k) = batch.next_obs.col(nonterminal_[k]);
+    nt_goal_.col(k) = batch.goal.col(nonterminal_[k]);
+  }
+  if (n > 0) normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n), next_state_nt_.leftCols(n));
+  return n;
+}
+
+void OffPolicyAgent::storeEpisode(const EpisodeBuffer& episode) {
+  const int len = episode.length();
+  if (len == 0) return;
+  replay_.addEpisode(episode);
+  if (config_.normalize) {
+    obs_norm_.update(episode.obs.leftCols(len));
+    goal_norm_.update(episode.desired.leftCols(len));
+    goal_norm_.update(episode.next_achieved.leftCols(len));
+  }
+}
+
+void OffPolicyAgent::train(int updates) {
+  if (replay_.validCount() == 0) return;
+  const int b = config_.batch_size;
+  for (int u = 0; u < updates; ++u) {
+    sampler_.sample(replay_, b, rng_, batch_);
+    normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b), state_.leftCols(b));
+    update(batch_);
+    ++updates_;
+  }
+}
+
+void OffPolicyAgent::randomActions(MatRef<Real> out) {
+  for (Eigen::Index i = 0; i < out.size(); ++i) {
+    out.data()[i] = static_cast<Real>(rng_.uniform(-1.0, 1.0));
+  }
+}
+
+void OffPolicyAgent::act(const GoalObservationBatch& obs, bool deterministic, MatR& actions) {
+  const int n = static_cast<int>(obs.observation.cols());
+  if (actions.rows() != config_.action_dim || actions.cols() != n) {
+    actions.resize(config_.action_dim, n);
+  }
+  for (int s = 0; s < n; s += config_.max_act_batch) {
+    const int c = std::min(config_.max_act_batch, n - s);
+    normalizeInto(obs.observation.middleCols(s, c), obs.desired_goal.middleCols(s, c),
+                  act_input_.leftCols(c));
+    policy(act_input_.leftCols(c), deterministic, actions.middleCols(s, c));
+  }
+}
+
+void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
+                           TrainingCallback* callback) {
+  const EnvSpec spec = env.spec();
+  if (spec.obs_dim != config_.obs_dim || spec.goal_dim != config_.goal_dim ||
+      spec.action_dim != config_.action_dim) {
+    throw std::invalid_argument("environment dimensions differ from the agent's");
+  }
+  const int n = env.numEnvs();
+  env.setRewardFunction(sampler_.reward());
+  GoalObservationBatch obs;
+  obs.resize(spec, n);
+  StepBatch step;
+  step.resize(spec, n);
+  std::vector<EpisodeBuffer> episodes(n, EpisodeBuffer(dimsOf(config_), spec.max_episode_steps));
+  std::vector<double> returns(n, 0.0);
+  std::vector<std::uint8_t> mask(n, 1);
+  std::vector<std::optional<std::uint64_t>> seeds(n);
+  for (auto& s : seeds) s = rng_.next();
+  env.reset(mask, seeds, obs);
+  MatR actions(config_.action_dim, n);
+  const std::int64_t target = env_steps_ + total_env_steps;
+  for (std::int64_t vec_step = 1; env_steps_ < target; ++vec_step) {
+    if (env_steps_ < config_.learning_starts) {
+      randomActions(actions);
+    } else {
+      act(obs, false, actions);
+    }
+    env.step(actions, step);
+    bool any_done = false;
+    for (int i = 0; i < n; ++i) {
+      const bool done = step.terminated[i] || step.truncated[i];
+      episodes[i].append(obs.observation.col(i), obs.achieved_goal.col(i), obs.desired_goal.col(i),
+                         actions.col(i), step.reward(i), step.obs.observation.col(i),
+                         step.obs.achieved_goal.col(i), step.terminated[i], step.success[i]);
+      returns[i] += step.reward(i);
+      mask[i] = done;
+      if (!done) continue;
+      any_done = true;
+      storeEpisode(episodes[i]);
+      const EpisodeSummary summary{i, episodes[i].length(), step.distance(i), step.success[i] != 0,
+                                   returns[i]};
+      episodes[i].clear();
+      returns[i] = 0.0;
+      seeds[i] = rng_.next();
+      if (callback) callback->onEpisodeEnd(*this, summary);
+    }
+    obs.observation = step.obs.observation;
+    obs.achieved_goal = step.obs.achieved_goal;
+    obs.desired_goal = step.obs.desired_goal;
+    if (any_done) env.reset(mask, seeds, obs);
+    env_steps_ += n;
+    if (env_steps_ > config_.learning_starts && vec_step % config_.train_freq == 0) {
+      train(config_.gradient_steps);
+    }
+    if (callback && !callback->onStep(*this)) break;
+  }
+}
+
+EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
+  const EnvSpec spec = env.spec();
+  const int n = env.numEnvs();
+  env.setRewardFunction(sampler_.reward());
+  GoalObservationBatch obs;
+  obs.resize(spec, n);
+  StepBatch step;
+  step.resize(spec, n);
+  MatR actions(config_.action_dim, n);
+  std::vector<std::uint8_t> all(n, 1), finished(n, 0), mask(n, 0);
+  std::vector<std::optional<std::uint64_t>> seeds(n);
+  EvaluationResult result;
+  double distance_sum = 0.0, successes = 0.0;
+  // Waves of N episodes; each env counts only its first episode per wave, so short
+  // (successful) episodes are not over-represented.
+  while (result.episodes < episodes) {
+    for (auto& s : seeds) s = eval_rng_.next();
+    env.reset(all, seeds, obs);
+    std::fill(finished.begin(), finished.end(), 0);
+    const int wave = std::min(n, episodes - result.episodes);
+    int open = n;
+    while (open > 0) {
+      act(obs, true, actions);
+      env.step(actions, step);
+      std::fill(mask.begin(), mask.end(), 0);
+      for (int i = 0; i < n; ++i) {
+        if (finished[i] || !(step.terminated[i] || step.truncated[i])) continue;
+        finished[i] = 1;
+        --open;
+        mask[i] = 1;
+        if (i < wave) {
+          distance_sum += step.distance(i);
+          successes += step.success[i] ? 1.0 : 0.0;
+        }
+      }
+      obs.observation = step.obs.observation;
+      obs.achieved_goal = step.obs.achieved_goal;
+      obs.desired_goal = step.obs.desired_goal;
+      // Finished envs are restarted (and ignored) so that every env can be stepped.
+      if (open > 0) env.reset(mask, seeds, obs);
+    }
+    result.episodes += wave;
+  }
+  result.success_rate = successes / result.episodes;
+  result.mean_distance = distance_sum / result.episodes;
+  return result;
+}
+
+void OffPolicyAgent::save(const std::string& path, bool include_replay) const {
+  BinaryWriter w;
+  w.tag("reach-rl-checkpoint");
+  w.pod(kCheckpointVersion);
+  w.tag(name_);
+  w.pod(config_.obs_dim);
+  w.pod(config_.goal_dim);
+  w.pod(config_.action_dim);
+  w.pod(env_steps_);
+  w.pod(updates_);
+  w.pod(rng_.state());
+  w.pod(eval_rng_.state());
+  w.pod(sampler_.reward().type);
+  w.pod(sampler_.reward().threshold);
+  obs_norm_.save(w);
+  goal_norm_.save(w);
+  saveModel(w);
+  w.pod(static_cast<std::uint8_t>(include_replay));
+  if (include_replay) replay_.save(w);
+  saveBytes(path, w.bytes());
+}
+
+void OffPolicyAgent::load(const std::string& path) {
+  BinaryReader r(loadBytes(path));
+  r.expectTag("reach-rl-checkpoint");
+  if (r.pod<std::uint32_t>() != kCheckpointVersion) {
+    throw std::runtime_error("checkpoint: unsupported version");
+  }
+  r.expectTag(name_);
+  if (r.pod<int>() != config_.obs_dim || r.pod<int>() != config_.goal_dim ||
+      r.pod<int>() != config_.action_dim) {
+    throw std::runtime_error("checkpoint: dimensions differ");
+  }
+  env_steps_ = r.pod<std::int64_t>();
+  updates_ = r.pod<std::int64_t>();
+  rng_.setState(r.pod<Rng::State>());
+  eval_rng_.setState(r.pod<Rng::State>());
+  RewardFunction reward;
+  reward.type = r.pod<RewardType>();
+  reward.threshold = r.pod<double>();
+  sampler_.reward() = reward;
+  obs_norm_.load(r);
+  goal_norm_.load(r);
+  loadModel(r);
+  if (r.pod<std::uint8_t>()) replay_.load(r);
+  if (!r.atEnd()) throw std::runtime_error("checkpoint: trailing bytes");
+}
+
+Vec<double> OffPolicyAgent::parameterVector() const {
+  Eigen::Index total = 0;
+  const auto nets = networks();
+  for (const auto* net : nets) total += net->numParams();
+  Vec<double> p(total);
+  Eigen::Index off = 0;
+  for (const auto* net : nets) {
+    for (int l = 0; l < net->numLayers(); ++l) {
+      const auto& layer = net->layer(l);
+      p.segment(off, layer.W.size()) = layer.W.reshaped().cast<double>();
+      off += layer.W.size();
+      p.segment(off, layer.b.size()) = layer.b.cast<double>();
+      off += layer.b.size();
+    }
+  }
+  return p;
+}
+
+}  // namespace reach::rl

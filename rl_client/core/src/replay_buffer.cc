@@ -1,0 +1,133 @@
+#include "reach/rl/replay_buffer.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace reach::rl {
+namespace {
+
+void allocate(TransitionDims d, int n, MatR& obs, MatR& achieved, MatR& desired, MatR& action,
+              MatR& next_obs, MatR& next_achieved, VecR& reward, VecR& terminated, VecR& success) {
+  obs = MatR::Zero(d.obs, n);
+  next_obs = MatR::Zero(d.obs, n);
+  achieved = MatR::Zero(d.goal, n);
+  next_achieved = MatR::Zero(d.goal, n);
+  desired = MatR::Zero(d.goal, n);
+  action = MatR::Zero(d.action, n);
+  reward = VecR::Zero(n);
+  terminated = VecR::Zero(n);
+  success = VecR::Zero(n);
+}
+
+void growCols(MatR& m, int n) { m.conservativeResize(Eigen::NoChange, n); }
+
+}  // namespace
+
+EpisodeBuffer::EpisodeBuffer(TransitionDims dims, int reserve_steps) : dims_(dims) {
+  allocate(dims, std::max(1, reserve_steps), obs, achieved, desired, action, next_obs,
+           next_achieved, reward, terminated, success);
+}
+
+void EpisodeBuffer::grow(int steps) {
+  for (MatR* m : {&obs, &achieved, &desired, &action, &next_obs, &next_achieved}) {
+    growCols(*m, steps);
+  }
+  for (VecR* v : {&reward, &terminated, &success}) v->conservativeResize(steps);
+}
+
+void EpisodeBuffer::append(const ConstMatRef<Real>& o, const ConstMatRef<Real>& ag,
+                           const ConstMatRef<Real>& dg, const ConstMatRef<Real>& a, Real r,
+                           const ConstMatRef<Real>& o2, const ConstMatRef<Real>& ag2, bool term,
+                           bool succ) {
+  if (length_ == obs.cols()) grow(2 * length_);
+  const int t = length_++;
+  obs.col(t) = o;
+  achieved.col(t) = ag;
+  desired.col(t) = dg;
+  action.col(t) = a;
+  next_obs.col(t) = o2;
+  next_achieved.col(t) = ag2;
+  reward(t) = r;
+  terminated(t) = term ? 1 : 0;
+  success(t) = succ ? 1 : 0;
+}
+
+ReplayBuffer::ReplayBuffer(TransitionDims dims, int capacity) : dims_(dims), capacity_(capacity) {
+  if (capacity < 1) throw std::invalid_argument("replay capacity must be positive");
+  allocate(dims, capacity, obs, achieved, desired, action, next_obs, next_achieved, reward,
+           terminated, success);
+  ep_start_.assign(capacity, 0);
+  ep_len_.assign(capacity, 0);
+}
+
+void ReplayBuffer::invalidateEpisodeAt(int i) {
+  const int start = ep_start_[i], len = ep_len_[i];
+  for (int t = 0; t < len; ++t) {
+    const int j = slot(start, t);
+    if (ep_len_[j] > 0) --valid_count_;
+    ep_len_[j] = 0;
+  }
+}
+
+void ReplayBuffer::addEpisode(const EpisodeBuffer& ep) {
+  const int len = ep.length();
+  if (len == 0) return;
+  if (len > capacity_) throw std::invalid_argument("episode longer than the replay buffer");
+  const int start = pos_;
+  for (int t = 0; t < len; ++t) {
+    const int j = slot(start, t);
+    if (ep_len_[j] > 0) invalidateEpisodeAt(j);
+  }
+  for (int t = 0; t < len; ++t) {
+    const int j = slot(start, t);
+    obs.col(j) = ep.obs.col(t);
+    achieved.col(j) = ep.achieved.col(t);
+    desired.col(j) = ep.desired.col(t);
+    action.col(j) = ep.action.col(t);
+    next_obs.col(j) = ep.next_obs.col(t);
+    next_achieved.col(j) = ep.next_achieved.col(t);
+    reward(j) = ep.reward(t);
+    terminated(j) = ep.terminated(t);
+    success(j) = ep.success(t);
+    ep_start_[j] = start;
+    ep_len_[j] = len;
+  }
+  valid_count_ += len;
+  pos_ = slot(start, len);
+  size_ = std::min(capacity_, size_ + len);
+  ++episodes_added_;
+}
+
+void ReplayBuffer::save(BinaryWriter& w) const {
+  w.tag("replay");
+  w.pod(capacity_);
+  w.pod(pos_);
+  w.pod(size_);
+  w.pod(valid_count_);
+  w.pod(episodes_added_);
+  for (const MatR* m : {&obs, &achieved, &desired, &action, &next_obs, &next_achieved}) {
+    w.matrix(*m);
+  }
+  for (const VecR* v : {&reward, &terminated, &success}) w.vector(*v);
+  for (int i = 0; i < capacity_; ++i) {
+    w.pod(ep_start_[i]);
+    w.pod(ep_len_[i]);
+  }
+}
+
+void ReplayBuffer::load(BinaryReader& r) {
+  r.expectTag("replay");
+  if (r.pod<int>() != capacity_) throw std::runtime_error("checkpoint: replay capacity differs");
+  pos_ = r.pod<int>();
+  size_ = r.pod<int>();
+  valid_count_ = r.pod<int>();
+  episodes_added_ = r.pod<std::int64_t>();
+  for (MatR* m : {&obs, &achieved, &desired, &action, &next_obs, &next_achieved}) r.matrix(*m);
+  for (VecR* v : {&reward, &terminated, &success}) r.vector(*v);
+  for (int i = 0; i < capacity_; ++i) {
+    ep_start_[i] = r.pod<std::int32_t>();
+    ep_len_[i] = r.pod<std::int32_t>();
+  }
+}
+
+}  // namespace reach::rl

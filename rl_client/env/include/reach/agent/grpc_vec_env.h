@@ -1,0 +1,58 @@
+#pragma once
+// The Reach task over gRPC as a VecGoalEnv: one reach-server session per environment,
+// spread over one or more servers; every reset and step is one BatchStep call per server,
+// the servers called in parallel. Survives server restarts: the sessions are recreated
+// (on the remaining servers if one stays gone) and the episodes that were in flight are
+// reported as dropped. gRPC stays behind the pimpl.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "reach/agent/grpc_env_config.h"
+#include "reach/common/action_space.h"
+#include "reach/rl/env.h"
+
+namespace reach::agent {
+
+class GrpcVecEnv final : public rl::VecGoalEnv {
+ public:
+  // Connects and creates the sessions; throws std::runtime_error if that fails within the
+  // give-up time, std::invalid_argument for a bad config.
+  explicit GrpcVecEnv(GrpcEnvConfig config);
+  ~GrpcVecEnv() override;  // closes the sessions (best effort)
+
+  rl::EnvSpec spec() const override;
+  int numEnvs() const override;
+  // seeds[i], when set, fixes the target of env i's episode: the env draws it from that
+  // seed with the target mode's rule and resets with it as an explicit target, so it does
+  // not depend on the server.
+  void reset(std::span<const std::uint8_t> mask,
+             std::span<const std::optional<std::uint64_t>> seeds,
+             rl::GoalObservationBatch& out) override;
+  // A dropped environment (its server failed) did not step: its column holds a fresh
+  // reset observation, truncated is set and dropped() marks it, so the caller resets it
+  // and must not store the transition.
+  void step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) override;
+  void setRewardFunction(const rl::RewardFunction& reward) override;
+  const rl::RewardFunction& rewardFunction() const override;
+
+  // Per env, from the last step(): 1 if that env's episode was dropped.
+  std::span<const std::uint8_t> dropped() const;
+  // Explicit targets for the next resets, taken in order (by env index within one reset
+  // call) until used up; then target_mode again. For evaluation on a fixed set of targets.
+  void setTargets(std::vector<Target> targets);
+  std::size_t pendingTargets() const;
+  // The target of each env's current episode.
+  std::span<const Target> episodeTargets() const;
+  // The server (index into config.servers) each env's session lives on now.
+  std::span<const int> envServers() const;
+  const ActionSpace& actionSpace() const;
+  const GrpcEnvStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace reach::agent

@@ -1,0 +1,641 @@
+#include "reach/agent/grpc_vec_env.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <stdexcept>
+#include <thread>
+
+#include "reach/common/observation_layout.h"
+#include "reach/common/rng.h"
+#include "reach/v1/reach.grpc.pb.h"
+#include "target_sampler.h"
+
+namespace reach::agent {
+namespace {
+
+namespace v1 = reach::v1;
+using Clock = std::chrono::steady_clock;
+using Flat = std::array<double, kObservationSize>;
+
+constexpr std::uint64_t kSessionSeedStream = 1;
+constexpr std::uint64_t kTargetStream = 2;
+constexpr std::uint64_t kEpisodeTargetStream = 3;
+constexpr double kPredictionTolerance = 1e-9;
+
+// A failed call, with the server it went to.
+struct RpcError : std::runtime_error {
+  RpcError(int server_index, const grpc::Status& s, const std::string& what)
+      : std::runtime_error(what + ": " + s.error_message()),
+        server(server_index),
+        code(s.error_code()) {}
+  int server;
+  grpc::StatusCode code;
+};
+
+// The failures a restarted or overloaded server produces; anything else is a bug on one
+// side and is not retried.
+bool recoverable(grpc::StatusCode code) {
+  return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED ||
+         code == grpc::StatusCode::NOT_FOUND || code == grpc::StatusCode::ABORTED ||
+         code == grpc::StatusCode::CANCELLED;
+}
+
+std::string codeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::UNAVAILABLE:
+      return "UNAVAILABLE";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::NOT_FOUND:
+      return "NOT_FOUND";
+    default:
+      return "status " + std::to_string(static_cast<int>(code));
+  }
+}
+
+v1::TargetMode targetModeOf(TargetRule rule) {
+  switch (rule) {
+    case TargetRule::kHalfTable:
+      return v1::TARGET_MODE_HALF_TABLE;
+    case TargetRule::kFixed:
+      return v1::TARGET_MODE_FIXED;
+    case TargetRule::kWholeTable:
+      break;
+  }
+  return v1::TARGET_MODE_WHOLE_TABLE;
+}
+
+Flat flatOf(const v1::Observation& o) {
+  if (o.flat_size() != kObservationSize) {
+    throw std::runtime_error("GrpcVecEnv: observation with " + std::to_string(o.flat_size()) +
+                             " values, expected 12");
+  }
+  Flat f;
+  std::copy(o.flat().begin(), o.flat().end(), f.begin());
+  return f;
+}
+
+void writeColumn(const Flat& f, int col, rl::GoalObservationBatch& out) {
+  for (int r = 0; r < kObservationSize; ++r) out.observation(r, col) = static_cast<rl::Real>(f[r]);
+  for (int r = 0; r < kGoalSize; ++r) {
+    out.achieved_goal(r, col) = static_cast<rl::Real>(f[kAchievedGoalOffset + r]);
+    out.desired_goal(r, col) = static_cast<rl::Real>(f[kDesiredGoalOffset + r]);
+  }
+}
+
+struct ServerLink {
+  std::string address;
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<v1::ReachSim::Stub> stub;
+  bool alive = true;  // false once its environments moved elsewhere
+  // The call of the current reset/step, reused between calls.
+  v1::BatchStepRequest request;
+  v1::BatchStepResponse response;
+  std::vector<int> item_envs;
+  std::unique_ptr<grpc::ClientContext> context;
+  std::unique_ptr<grpc::ClientAsyncResponseReader<v1::BatchStepResponse>> rpc;
+  grpc::Status status;
+};
+
+struct EnvState {
+  int server = 0;
+  std::string session;
+  int generation = 0;  // sessions created for this env so far
+  int tries = 0;
+  bool episode_active = false;
+  bool lost = false;           // session recreated while its episode was in flight
+  bool pending_reset = false;  // reset goes out with the next execute
+  v1::ResetRequest reset;      // how the current episode was (or will be) reset
+  Flat obs{};
+};
+
+}  // namespace
+
+struct GrpcVecEnv::Impl {
+  GrpcEnvConfig config;
+  ActionSpace action_space;
+  rl::EnvSpec spec;
+  TargetSampler sampler;
+  v1::TargetMode mode = v1::TARGET_MODE_WHOLE_TABLE;
+  Rng target_rng;
+  std::vector<ServerLink> servers;
+  std::vector<EnvState> envs;
+  std::vector<std::uint8_t> dropped;
+  std::vector<Target> episode_targets;
+  std::vector<int> env_servers;
+  std::deque<Target> queued_targets;
+  std::optional<Flat> rest_obs;  // arm at rest after a reset; the target part is unused
+  bool fold_disabled = false;
+  std::array<double, kArmJoints> joint_targets{};
+  std::vector<double> normalised;
+  grpc::CompletionQueue cq;
+  GrpcEnvStats stats;
+
+  explicit Impl(GrpcEnvConfig c);
+  void log(const std::string& msg) const {
+    if (config.log) config.log(msg);
+  }
+  std::chrono::system_clock::time_point deadline() const {
+    return std::chrono::system_clock::now() + std::chrono::milliseconds(config.deadline_ms);
+  }
+  void connect(int s);
+  void readSpec();
+  void createSession(int i);
+  void prepareReset(int i, std::optional<std::uint64_t> seed);
+  bool foldable(const EnvState& e) const {
+    return config.fold_resets && !fold_disabled && rest_obs && !e.lost &&
+           e.reset.target_mode() == v1::TARGET_MODE_EXPLICIT;
+  }
+  Flat predictedReset(const EnvState& e) const;
+  void acceptReset(int i, const v1::Observation& o);
+  void clearRequests();
+  void addItem(int i, bool reset, bool execute);
+  std::vector<int> callServers();
+  void resetSync(const std::vector<int>& env_ids);
+  std::vector<int> recover(int failed, const RpcError& why);
+  void moveEnvs(const std::vector<int>& from_servers, const std::vector<int>& env_ids);
+  void handleFailures(const std::vector<int>& failed, std::vector<std::uint8_t>& affected);
+  void finishStep(int i, const v1::BatchItemResult& r, rl::StepBatch& out);
+  void reportDropped(int i, rl::StepBatch& out);
+};
+
+GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
+  if (config.servers.empty()) throw std::invalid_argument("GrpcVecEnv: no servers");
+  if (config.num_envs < 1) throw std::invalid_argument("GrpcVecEnv: num_envs must be >= 1");
+  if (config.max_tries < 1) throw std::invalid_argument("GrpcVecEnv: max_tries must be >= 1");
+  const auto space = findActionSpace(config.action_space);
+  if (!space)
+    throw std::invalid_argument("GrpcVecEnv: unknown action space " + config.action_space);
+  action_space = *space;
+  const auto rule = parseTargetRule(config.target_mode);
+  if (!rule) throw std::invalid_argument("GrpcVecEnv: unknown target mode " + config.target_mode);
+  sampler.rule = *rule;
+  mode = targetModeOf(*rule);
+  target_rng = Rng::derived(config.seed, kTargetStream);
+  spec = {kObservationSize, kGoalSize, action_space.activeDims(), config.max_tries};
+  normalised.resize(spec.action_dim);
+
+  servers.resize(config.servers.size());
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    servers[s].address = config.servers[s];
+    connect(static_cast<int>(s));
+  }
+  envs.resize(config.num_envs);
+  dropped.assign(config.num_envs, 0);
+  episode_targets.assign(config.num_envs, Target{});
+  env_servers.assign(config.num_envs, 0);
+  for (int i = 0; i < config.num_envs; ++i) {
+    envs[i].server = i % static_cast<int>(servers.size());
+    env_servers[i] = envs[i].server;
+  }
+  readSpec();
+  for (int i = 0; i < config.num_envs; ++i) {
+    if (!envs[i].session.empty()) continue;  // a recovery below created it
+    try {
+      createSession(i);
+    } catch (const RpcError& e) {
+      if (!recoverable(e.code)) throw;
+      recover(e.server, e);
+    }
+  }
+}
+
+void GrpcVecEnv::Impl::connect(int s) {
+  grpc::ChannelArguments args;
+  // A private subchannel pool: a fresh channel must not inherit a broken connection.
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  // gRPC's own reconnect backoff grows to minutes; ours decides instead.
+  const int initial = static_cast<int>(config.reconnect.initial_backoff.count());
+  const int max = static_cast<int>(config.reconnect.max_backoff.count());
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, std::max(initial, 1));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, std::max(initial, 1));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, std::max(max, 1));
+  auto& link = servers[s];
+  link.channel = grpc::CreateCustomChannel(link.address, grpc::InsecureChannelCredentials(), args);
+  link.stub = v1::ReachSim::NewStub(link.channel);
+}
+
+// From the first server that answers; only the table refines the client-side target draws.
+void GrpcVecEnv::Impl::readSpec() {
+  v1::Spec s;
+  grpc::Status st;
+  for (auto& link : servers) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    st = link.stub->GetSpec(&ctx, v1::GetSpecRequest(), &s);
+    if (st.ok()) break;
+  }
+  if (!st.ok()) {
+    throw std::runtime_error("GrpcVecEnv: GetSpec failed on every server: " + st.error_message());
+  }
+  if (s.observation_layout_size() != 0 && s.observation_layout_size() != kObservationSize) {
+    throw std::runtime_error("GrpcVecEnv: server observation has " +
+                             std::to_string(s.observation_layout_size()) + " values");
+  }
+  if (s.has_table()) {
+    const auto& t = s.table();
+    if (t.target_z() != 0.0) sampler.target_z = t.target_z();
+    if (t.base_exclusion_radius() > 0.0) {
+      sampler.base_x = t.base_exclusion_centre().x();
+      sampler.base_y = t.base_exclusion_centre().y();
+      sampler.base_radius = t.base_exclusion_radius();
+    }
+  }
+}
+
+void GrpcVecEnv::Impl::createSession(int i) {
+  EnvState& e = envs[i];
+  v1::CreateSessionRequest req;
+  // Generation 0 is the seed of a fresh run; later ones (after a server loss) differ so a
+  // recreated session does not replay the episodes already seen.
+  Rng seeds = Rng::derived(config.seed, kSessionSeedStream);
+  std::uint64_t seed = 0;
+  for (int k = 0; k <= i; ++k) seed = seeds.next();
+  req.set_seed(seed + static_cast<std::uint64_t>(e.generation) * 0x9E3779B97F4A7C15ULL);
+  auto* o = req.mutable_options();
+  o->set_physics_rate_hz(config.physics_rate_hz);
+  o->set_timeout_s(config.sim_timeout_s);
+  o->set_physical_cylinder(config.physical_cylinder);
+  o->set_default_target_mode(mode);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(deadline());
+  v1::CreateSessionResponse resp;
+  auto& link = servers[e.server];
+  const grpc::Status st = link.stub->CreateSession(&ctx, req, &resp);
+  if (!st.ok()) throw RpcError(e.server, st, "CreateSession on " + link.address);
+  e.session = resp.session_id();
+  ++e.generation;
+  ++stats.sessions_created;
+  e.pending_reset = false;
+  if (e.episode_active) e.lost = true;
+  e.episode_active = false;
+}
+
+void GrpcVecEnv::Impl::prepareReset(int i, std::optional<std::uint64_t> seed) {
+  v1::ResetRequest& r = envs[i].reset;
+  r.Clear();
+  std::optional<Target> target;
+  if (!queued_targets.empty()) {
+    target = queued_targets.front();
+    queued_targets.pop_front();
+  } else if (seed) {
+    Rng rng = Rng::derived(*seed, kEpisodeTargetStream);
+    target = sampler.draw(rng);
+  } else if (config.client_targets) {
+    target = sampler.draw(target_rng);
+  }
+  if (target) {
+    r.set_target_mode(v1::TARGET_MODE_EXPLICIT);
+    r.mutable_target()->set_x((*target)[0]);
+    r.mutable_target()->set_y((*target)[1]);
+    r.mutable_target()->set_z(sampler.target_z);
+  } else {
+    r.set_target_mode(mode);
+  }
+}
+
+Flat GrpcVecEnv::Impl::predictedReset(const EnvState& e) const {
+  Flat f = *rest_obs;
+  f[kDesiredGoalOffset + 0] = e.reset.target().x();
+  f[kDesiredGoalOffset + 1] = e.reset.target().y();
+  // The server ignores an explicit z: the target stands at the height the first reset showed.
+  f[kDesiredGoalOffset + 2] = (*rest_obs)[kDesiredGoalOffset + 2];
+  return f;
+}
+
+void GrpcVecEnv::Impl::acceptReset(int i, const v1::Observation& o) {
+  EnvState& e = envs[i];
+  e.obs = flatOf(o);
+  if (!rest_obs) rest_obs = e.obs;
+  e.tries = 0;
+  e.episode_active = true;
+  for (int k = 0; k < kGoalSize; ++k) episode_targets[i][k] = e.obs[kDesiredGoalOffset + k];
+}
+
+void GrpcVecEnv::Impl::clearRequests() {
+  for (auto& s : servers) {
+    s.request.clear_items();
+    s.item_envs.clear();
+  }
+}
+
+void GrpcVecEnv::Impl::addItem(int i, bool reset, bool execute) {
+  EnvState& e = envs[i];
+  auto& link = servers[e.server];
+  v1::BatchItem* item = link.request.add_items();
+  item->set_session_id(e.session);
+  item->set_reset(reset);
+  if (reset) *item->mutable_reset_request() = e.reset;
+  item->set_execute(execute);
+  if (execute) {
+    auto* ex = item->mutable_execute_request();
+    ex->clear_joint_targets();
+    for (double q : joint_targets) ex->add_joint_targets(q);
+    ex->set_kind(v1::TARGET_KIND_ABSOLUTE);
+  }
+  link.item_envs.push_back(i);
+}
+
+// One BatchStep per server with items, all in flight together. Returns the servers whose
+// call failed.
+std::vector<int> GrpcVecEnv::Impl::callServers() {
+  int pending = 0;
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    ServerLink& link = servers[s];
+    if (link.item_envs.empty()) continue;
+    link.context = std::make_unique<grpc::ClientContext>();
+    link.context->set_deadline(deadline());
+    link.rpc = link.stub->AsyncBatchStep(link.context.get(), link.request, &cq);
+    link.rpc->Finish(&link.response, &link.status, reinterpret_cast<void*>(s));
+    ++pending;
+    ++stats.round_trips;
+  }
+  for (; pending > 0; --pending) {
+    void* tag = nullptr;
+    bool ok = false;
+    if (!cq.Next(&tag, &ok)) throw std::logic_error("GrpcVecEnv: completion queue shut down");
+  }
+  std::vector<int> failed;
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    ServerLink& link = servers[s];
+    if (link.item_envs.empty()) continue;
+    if (!link.status.ok()) {
+      failed.push_back(static_cast<int>(s));
+    } else if (link.response.results_size() != static_cast<int>(link.item_envs.size())) {
+      throw std::runtime_error("GrpcVecEnv: " + link.address + " answered " +
+                               std::to_string(link.response.results_size()) + " of " +
+                               std::to_string(link.item_envs.size()) + " items");
+    }
+  }
+  return failed;
+}
+
+// Resets the given environments with their prepared settings, one synchronous BatchStep
+// per server; throws RpcError.
+void GrpcVecEnv::Impl::resetSync(const std::vector<int>& env_ids) {
+  clearRequests();
+  for (int i : env_ids) addItem(i, true, false);
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    ServerLink& link = servers[s];
+    if (link.item_envs.empty()) continue;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(deadline());
+    link.response.Clear();
+    ++stats.round_trips;
+    const grpc::Status st = link.stub->BatchStep(&ctx, link.request, &link.response);
+    if (!st.ok()) throw RpcError(static_cast<int>(s), st, "BatchStep reset on " + link.address);
+    for (std::size_t k = 0; k < link.item_envs.size(); ++k) {
+      acceptReset(link.item_envs[k],
+                  link.response.results(static_cast<int>(k)).reset_observation());
+    }
+  }
+}
+
+void GrpcVecEnv::Impl::moveEnvs(const std::vector<int>& from_servers,
+                                const std::vector<int>& env_ids) {
+  std::vector<int> targets;
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    const bool failing = std::find(from_servers.begin(), from_servers.end(), static_cast<int>(s)) !=
+                         from_servers.end();
+    if (servers[s].alive && !failing) targets.push_back(static_cast<int>(s));
+  }
+  if (targets.empty()) return;  // nowhere to go: keep retrying the same servers
+  for (int s : from_servers) {
+    servers[s].alive = false;
+    ++stats.failovers;
+    log("giving up on " + servers[s].address + ": its sessions move to the other servers");
+  }
+  std::size_t next = 0;
+  for (int i : env_ids) {
+    if (servers[envs[i].server].alive) continue;
+    envs[i].server = targets[next++ % targets.size()];
+    env_servers[i] = envs[i].server;
+  }
+}
+
+// Reconnects and recreates the sessions of the failed server's environments (and resets
+// them) with exponential backoff; moves them to other servers once it stays away past
+// failover_after. Returns the environments whose sessions were recreated.
+std::vector<int> GrpcVecEnv::Impl::recover(int failed, const RpcError& why) {
+  ++stats.reconnects;
+  log("lost " + servers[failed].address + " (" + codeName(why.code) + ": " + why.what() +
+      "); reconnecting");
+  std::vector<int> affected;
+  for (int i = 0; i < config.num_envs; ++i) {
+    if (envs[i].server == failed) affected.push_back(i);
+  }
+  const auto start = Clock::now();
+  auto backoff = config.reconnect.initial_backoff;
+  std::vector<int> failing{failed};
+  std::string last = why.what();
+  for (;;) {
+    std::this_thread::sleep_for(backoff);
+    backoff = std::min(backoff * 2, config.reconnect.max_backoff);
+    for (int s : failing) connect(s);
+    try {
+      for (int i : affected) {
+        createSession(i);
+        if (envs[i].reset.target_mode() == v1::TARGET_MODE_UNSPECIFIED) {
+          envs[i].reset.set_target_mode(mode);
+        }
+      }
+      resetSync(affected);
+      log("recovered " + std::to_string(affected.size()) + " sessions after " +
+          std::to_string(
+              std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start).count()) +
+          " ms");
+      return affected;
+    } catch (const RpcError& e) {
+      if (!recoverable(e.code)) throw;
+      last = e.what();
+      if (std::find(failing.begin(), failing.end(), e.server) == failing.end()) {
+        failing.push_back(e.server);
+      }
+    }
+    const auto elapsed = Clock::now() - start;
+    if (elapsed >= config.reconnect.give_up_after) {
+      throw std::runtime_error("GrpcVecEnv: no server answered for " +
+                               std::to_string(config.reconnect.give_up_after.count()) +
+                               " ms; last error: " + last);
+    }
+    if (elapsed >= config.reconnect.failover_after) {
+      moveEnvs(failing, affected);
+      std::erase_if(failing, [&](int s) { return !servers[s].alive; });
+      if (failing.empty()) failing.push_back(envs[affected.front()].server);
+    }
+  }
+}
+
+void GrpcVecEnv::Impl::handleFailures(const std::vector<int>& failed,
+                                      std::vector<std::uint8_t>& affected) {
+  for (int s : failed) {
+    const RpcError err(s, servers[s].status, "BatchStep on " + servers[s].address);
+    if (!recoverable(err.code)) throw std::runtime_error(std::string("GrpcVecEnv: ") + err.what());
+    for (int i : recover(s, err)) affected[i] = 1;
+  }
+}
+
+void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepBatch& out) {
+  EnvState& e = envs[i];
+  if (e.pending_reset) {
+    const Flat predicted = e.obs;
+    const Flat actual = flatOf(r.reset_observation());
+    bool same = true;
+    for (int k = 0; k < kObservationSize; ++k) {
+      same &= std::abs(predicted[k] - actual[k]) <= kPredictionTolerance;
+    }
+    if (!same) {
+      ++stats.reset_mismatches;
+      fold_disabled = true;
+      log("a folded reset did not give the predicted observation; folding is off from now on");
+    }
+    e.pending_reset = false;
+  }
+  e.obs = flatOf(r.step().observation());
+  const double d = r.step().distance();
+  const rl::RewardFunction& reward = config.reward;
+  const bool success = d < reward.threshold;
+  ++e.tries;
+  const bool terminated = success || config.max_tries == 1;
+  const bool truncated = !terminated && e.tries >= config.max_tries;
+  e.episode_active = !(terminated || truncated);
+  writeColumn(e.obs, i, out.obs);
+  out.reward(i) = static_cast<rl::Real>(reward(d));
+  out.distance(i) = static_cast<rl::Real>(d);
+  out.terminated[i] = terminated;
+  out.truncated[i] = truncated;
+  out.success[i] = success;
+}
+
+void GrpcVecEnv::Impl::reportDropped(int i, rl::StepBatch& out) {
+  EnvState& e = envs[i];
+  ++stats.dropped_episodes;
+  dropped[i] = 1;
+  e.lost = false;
+  e.episode_active = false;
+  writeColumn(e.obs, i, out.obs);
+  out.reward(i) = 0;
+  out.distance(i) = 0;
+  out.terminated[i] = 0;
+  out.truncated[i] = 1;
+  out.success[i] = 0;
+}
+
+GrpcVecEnv::GrpcVecEnv(GrpcEnvConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
+
+GrpcVecEnv::~GrpcVecEnv() {
+  for (const auto& e : impl_->envs) {
+    auto& link = impl_->servers[e.server];
+    if (!link.alive || e.session.empty()) continue;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+    v1::CloseSessionRequest req;
+    req.set_session_id(e.session);
+    v1::CloseSessionResponse resp;
+    link.stub->CloseSession(&ctx, req, &resp);  // best effort: sessions also expire when idle
+  }
+  impl_->cq.Shutdown();
+  void* tag = nullptr;
+  bool ok = false;
+  while (impl_->cq.Next(&tag, &ok)) {
+  }
+}
+
+rl::EnvSpec GrpcVecEnv::spec() const { return impl_->spec; }
+int GrpcVecEnv::numEnvs() const { return impl_->config.num_envs; }
+
+void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
+                       std::span<const std::optional<std::uint64_t>> seeds,
+                       rl::GoalObservationBatch& out) {
+  Impl& m = *impl_;
+  m.clearRequests();
+  std::vector<int> sent;
+  for (int i = 0; i < m.config.num_envs; ++i) {
+    if (!mask[i]) continue;
+    ++m.stats.resets;
+    m.prepareReset(i, i < static_cast<int>(seeds.size()) ? seeds[i] : std::nullopt);
+    EnvState& e = m.envs[i];
+    e.episode_active = false;  // the caller abandons it: a server loss now drops nothing
+    e.lost = false;
+    if (m.foldable(e)) {
+      e.obs = m.predictedReset(e);
+      e.pending_reset = true;
+      e.tries = 0;
+      e.episode_active = true;
+      for (int k = 0; k < kGoalSize; ++k) m.episode_targets[i][k] = e.obs[kDesiredGoalOffset + k];
+      ++m.stats.folded_resets;
+    } else {
+      e.pending_reset = false;
+      m.addItem(i, true, false);
+      sent.push_back(i);
+    }
+  }
+  if (!sent.empty()) {
+    const auto failed = m.callServers();
+    for (auto& link : m.servers) {
+      if (link.item_envs.empty() || !link.status.ok()) continue;
+      for (std::size_t k = 0; k < link.item_envs.size(); ++k) {
+        m.acceptReset(link.item_envs[k],
+                      link.response.results(static_cast<int>(k)).reset_observation());
+      }
+    }
+    std::vector<std::uint8_t> affected(m.config.num_envs, 0);
+    m.handleFailures(failed, affected);
+  }
+  for (int i = 0; i < m.config.num_envs; ++i) {
+    if (mask[i]) writeColumn(m.envs[i].obs, i, out);
+  }
+}
+
+void GrpcVecEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) {
+  Impl& m = *impl_;
+  if (actions.rows() != m.spec.action_dim || actions.cols() != m.config.num_envs) {
+    throw std::invalid_argument("GrpcVecEnv::step: actions must be action_dim x num_envs");
+  }
+  std::fill(m.dropped.begin(), m.dropped.end(), 0);
+  m.clearRequests();
+  for (int i = 0; i < m.config.num_envs; ++i) {
+    EnvState& e = m.envs[i];
+    if (e.lost) continue;
+    for (int a = 0; a < m.spec.action_dim; ++a) {
+      m.normalised[a] = std::clamp(static_cast<double>(actions(a, i)), -1.0, 1.0);
+    }
+    m.action_space.toJointTargets(m.normalised, m.joint_targets);
+    m.addItem(i, e.pending_reset, true);
+  }
+  ++m.stats.steps;
+  const auto failed = m.callServers();
+  for (auto& link : m.servers) {
+    if (link.item_envs.empty() || !link.status.ok()) continue;
+    for (std::size_t k = 0; k < link.item_envs.size(); ++k) {
+      m.finishStep(link.item_envs[k], link.response.results(static_cast<int>(k)), out);
+    }
+  }
+  std::vector<std::uint8_t> affected(m.config.num_envs, 0);
+  for (int s : failed) {
+    for (int i : m.servers[s].item_envs) affected[i] = 1;  // in flight: dropped even if moved
+  }
+  m.handleFailures(failed, affected);
+  for (int i = 0; i < m.config.num_envs; ++i) {
+    if (affected[i] || m.envs[i].lost) m.reportDropped(i, out);
+  }
+}
+
+void GrpcVecEnv::setRewardFunction(const rl::RewardFunction& reward) {
+  impl_->config.reward = reward;
+}
+const rl::RewardFunction& GrpcVecEnv::rewardFunction() const { return impl_->config.reward; }
+std::span<const std::uint8_t> GrpcVecEnv::dropped() const { return impl_->dropped; }
+void GrpcVecEnv::setTargets(std::vector<Target> targets) {
+  impl_->queued_targets.assign(targets.begin(), targets.end());
+}
+std::size_t GrpcVecEnv::pendingTargets() const { return impl_->queued_targets.size(); }
+std::span<const Target> GrpcVecEnv::episodeTargets() const { return impl_->episode_targets; }
+std::span<const int> GrpcVecEnv::envServers() const { return impl_->env_servers; }
+const ActionSpace& GrpcVecEnv::actionSpace() const { return impl_->action_space; }
+const GrpcEnvStats& GrpcVecEnv::stats() const { return impl_->stats; }
+
+}  // namespace reach::agent

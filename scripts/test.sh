@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Sets up a fresh machine (Debian packages), builds everything with warnings as errors and
+# runs the whole test suite (unit + integration tests against a real headless reach-server).
+# Usage: scripts/test.sh [build-dir]      (default: build)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$root/build}"
+jobs="${REACH_JOBS:-$(nproc)}"
+
+"$root/scripts/install-deps.sh"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON
+cmake --build "$build" -j "$jobs"
+# Integration tests start their own servers on free ports; run them one at a time so that
+# timing-sensitive checks are not starved on a 2-core machine.
+ctest --test-dir "$build" --output-on-failure --timeout 600

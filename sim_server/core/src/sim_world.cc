@@ -1,0 +1,469 @@
+#include "reach/sim/sim_world.h"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "bullet_shapes.h"
+#include "reach/common/observation_layout.h"
+#include "reach/common/rng.h"
+#include "reach/sim/sim_error.h"
+#include "stability_monitor.h"
+#include "target_spawn.h"
+
+namespace reach::sim {
+namespace {
+
+// Collision groups. The arm's base and first link stand in the table's cut-out, so they
+// are kept off the table; the ghost cylinder is not in the world at all.
+constexpr int kGroupArm = 1 << 0;
+constexpr int kGroupMount = 1 << 1;  // links[0] and links[1]
+constexpr int kGroupTable = 1 << 2;
+constexpr int kGroupCylinder = 1 << 3;
+constexpr int kMountLinks = 2;
+
+enum Role : int { kRoleArm = 1, kRoleMount, kRoleTable, kRoleCylinder };
+
+constexpr double kSolverResidual = 1e-9;   // squared impulse change per iteration
+constexpr double kContactDistance = 1e-3;  // m: a manifold point closer than this touches
+constexpr double kMovedDistance = 5e-3;
+constexpr double kToppledAngle = 30.0 * std::numbers::pi / 180.0;
+
+[[noreturn]] void invalid(const std::string& what) {
+  throw SimError(SimError::Code::kInvalidArgument, what);
+}
+
+Eigen::Isometry3d translation(const Eigen::Vector3d& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.translation() = t;
+  return out;
+}
+
+}  // namespace
+
+std::array<double, 12> Observation::flat() const {
+  static_assert(kObservationSize == 12);
+  std::array<double, 12> out{};
+  for (int i = 0; i < kGoalSize; ++i) {
+    out[kAchievedGoalOffset + i] = end_effector[i];
+    out[kDesiredGoalOffset + i] = target[i];
+  }
+  for (int i = 0; i < 6 && i < static_cast<int>(q.size()); ++i) out[kJointOffset + i] = q[i];
+  return out;
+}
+
+SessionOptions resolveOptions(const SceneConfig& scene, const SessionOptions& requested) {
+  const PhysicsConfig& p = scene.physics;
+  SessionOptions o = requested;
+  if (o.physics_rate_hz == 0.0) o.physics_rate_hz = p.rate_hz;
+  if (o.timeout_s == 0.0) o.timeout_s = p.timeout_s;
+  if (!(o.physics_rate_hz >= p.min_rate_hz && o.physics_rate_hz <= p.max_rate_hz))
+    invalid("physics_rate_hz must be in [" + std::to_string(p.min_rate_hz) + ", " +
+            std::to_string(p.max_rate_hz) + "] Hz (0 = scene default)");
+  if (!(o.timeout_s > 0.0 && o.timeout_s <= p.max_timeout_s))
+    invalid("timeout_s must be in (0, " + std::to_string(p.max_timeout_s) +
+            "] s (0 = scene default)");
+  if (o.default_target_mode == TargetMode::kDefault)
+    o.default_target_mode = TargetMode::kWholeTable;
+  if (o.default_target_mode == TargetMode::kExplicit)
+    invalid("default_target_mode cannot be explicit: an explicit target is given per reset");
+  return o;
+}
+
+struct SimWorld::Impl {
+  std::shared_ptr<const RobotModel> model;
+  std::shared_ptr<const SceneConfig> scene;
+  SessionOptions options;
+  Rng rng;
+  double dt = 0.0;
+  int max_steps = 0;
+
+  btDefaultCollisionConfiguration collision_config;
+  btCollisionDispatcher dispatcher{&collision_config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btMultiBody> arm;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  std::unique_ptr<btRigidBody> table;
+  std::unique_ptr<btRigidBody> cylinder;  // only with physical_cylinder
+
+  std::vector<Eigen::Vector3d> com;  // per model link: COM in the link frame (Bullet frame origin)
+  std::vector<double> max_speed;     // per joint
+  Eigen::Vector3d tool_in_com = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d ghost_pose = Eigen::Isometry3d::Identity();
+
+  // Episode state.
+  bool has_reset = false;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  std::vector<double> joint_targets;
+  Contacts contacts;
+  std::uint32_t episode_step = 0;
+  double sim_time = 0.0;
+
+  // Step-loop scratch (sized once, so the loop does not allocate).
+  std::vector<Eigen::Vector3d> tracked;
+  StabilityMonitor monitor;
+  btAlignedObjectArray<btQuaternion> scratch_rot;
+  btAlignedObjectArray<btVector3> scratch_pos;
+
+  Impl(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SceneConfig> s,
+       const SessionOptions& o, std::uint64_t seed)
+      : model(std::move(m)), scene(std::move(s)), options(resolveOptions(*scene, o)), rng(seed) {
+    dt = 1.0 / options.physics_rate_hz;
+    max_steps = std::max(1L, std::lround(options.timeout_s * options.physics_rate_hz));
+    world.setGravity(btVector3(0, 0, -scene->physics.gravity));
+    world.getSolverInfo().m_numIterations = scene->physics.solver_iterations;
+    // Stop iterating once the impulses have converged: the servo needs many iterations
+    // when it starts a move or fights gravity, few once the arm is at rest.
+    world.getSolverInfo().m_leastSquaresResidualThreshold = kSolverResidual;
+    buildArm();
+    buildTable();
+    if (options.physical_cylinder) buildCylinder();
+    joint_targets.assign(model->dof(), 0.0);
+    tracked.resize(model->dof() + 2);
+    const int window =
+        std::max(1, static_cast<int>(std::lround(scene->physics.stable_window_s / dt)));
+    monitor.configure(tracked.size(), scene->physics.stable_tolerance_m, window);
+  }
+
+  ~Impl() {
+    for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
+    if (arm) world.removeMultiBody(arm.get());
+    for (auto& c : colliders) world.removeCollisionObject(c.get());
+    if (table) world.removeRigidBody(table.get());
+    if (cylinder) world.removeRigidBody(cylinder.get());
+  }
+
+  btMultiBodyLinkCollider* addCollider(int bullet_link, const LinkDesc& link, std::size_t index) {
+    btCollisionShape* shape =
+        makeCollisionShape(link.collisions, translation(-com[index]), shapes);
+    if (!shape) return nullptr;
+    auto col = std::make_unique<btMultiBodyLinkCollider>(arm.get(), bullet_link);
+    col->setCollisionShape(shape);
+    const bool mount = index < kMountLinks;
+    col->setUserIndex(mount ? kRoleMount : kRoleArm);
+    world.addCollisionObject(col.get(), mount ? kGroupMount : kGroupArm,
+                             mount ? kGroupCylinder : (kGroupTable | kGroupCylinder));
+    colliders.push_back(std::move(col));
+    return colliders.back().get();
+  }
+
+  // Bullet's link frame is the URDF link frame moved to the COM (same orientation); the
+  // inertia is the diagonal of the link-frame tensor (Bullet's multibody takes principal
+  // moments along the link axes; our primitives are aligned up to the 3 degree axis turn).
+  static btVector3 diagonalInertia(const LinkDesc& l) {
+    const Eigen::Matrix3d i =
+        l.inertial_origin.linear() * l.inertia * l.inertial_origin.linear().transpose();
+    const double floor = 1e-8;  // Featherstone needs positive moments
+    return btVector3(std::max(i(0, 0), floor), std::max(i(1, 1), floor), std::max(i(2, 2), floor));
+  }
+
+  void buildArm() {
+    const RobotModel& m = *model;
+    const int n = m.dof();
+    for (const auto& l : m.links) com.push_back(l.inertial_origin.translation());
+    const LinkDesc& base = m.links[0];
+    arm = std::make_unique<btMultiBody>(n, std::max(base.mass, 1.0), diagonalInertia(base),
+                                        /*fixedBase=*/true, /*canSleep=*/false);
+    arm->setBaseWorldTransform(toBt(scene->world_from_base * translation(com[0])));
+    for (int i = 0; i < n; ++i) {
+      const JointDesc& j = m.joints[i];
+      const LinkDesc& link = m.links[i + 1];
+      const Eigen::Quaterniond parent_to_this(j.origin.linear().transpose());
+      arm->setupRevolute(i, link.mass, diagonalInertia(link), i - 1,
+                         btQuaternion(parent_to_this.x(), parent_to_this.y(), parent_to_this.z(),
+                                      parent_to_this.w()),
+                         toBt(j.axis), toBt(Eigen::Vector3d(j.origin.translation() - com[i])),
+                         toBt(com[i + 1]), /*disableParentCollision=*/true);
+      // Damping and friction are left to the servo: the motor constraint sets the joint
+      // velocity each step, so a viscous term would only be fought by it.
+      arm->getLink(i).m_jointDamping = 0;
+      arm->getLink(i).m_jointFriction = 0;
+    }
+    arm->finalizeMultiDof();
+    arm->setLinearDamping(0);
+    arm->setAngularDamping(0);
+    arm->setHasSelfCollision(false);
+    arm->setMaxCoordinateVelocity(100);
+    world.addMultiBody(arm.get());
+    if (auto* c = addCollider(-1, m.links[0], 0)) arm->setBaseCollider(c);
+    for (int i = 0; i < n; ++i)
+      if (auto* c = addCollider(i, m.links[i + 1], i + 1)) arm->getLink(i).m_collider = c;
+    tool_in_com = m.tool_offset.translation() - com.back();
+    const PhysicsConfig& p = scene->physics;
+    for (int i = 0; i < n; ++i) {
+      const JointDesc& j = m.joints[i];
+      max_speed.push_back(p.enforce_velocity_limits ? j.velocity : p.max_joint_speed);
+      motors.push_back(std::make_unique<btMultiBodyJointMotor>(arm.get(), i, 0.0, j.effort * dt));
+      world.addMultiBodyConstraint(motors.back().get());
+    }
+    syncArmTransforms();
+  }
+
+  void buildTable() {
+    const TableConfig& t = scene->table;
+    shapes.push_back(std::make_unique<btBoxShape>(toBt(0.5 * t.size)));
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shapes.back().get());
+    info.m_startWorldTransform = toBt(translation(t.centre));
+    info.m_friction = 0.6;
+    table = std::make_unique<btRigidBody>(info);
+    table->setUserIndex(kRoleTable);
+    world.addRigidBody(table.get(), kGroupTable, kGroupArm | kGroupCylinder);
+  }
+
+  void buildCylinder() {
+    const CylinderConfig& c = scene->cylinder;
+    shapes.push_back(std::make_unique<btCylinderShapeZ>(
+        btVector3(c.radius, c.radius, 0.5 * c.length)));
+    btVector3 inertia;
+    shapes.back()->calculateLocalInertia(c.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(c.mass, nullptr, shapes.back().get(), inertia);
+    info.m_friction = 0.6;
+    cylinder = std::make_unique<btRigidBody>(info);
+    cylinder->setUserIndex(kRoleCylinder);
+    cylinder->setActivationState(DISABLE_DEACTIVATION);
+    world.addRigidBody(cylinder.get(), kGroupCylinder, kGroupArm | kGroupMount | kGroupTable);
+  }
+
+  void syncArmTransforms() {
+    arm->forwardKinematics(scratch_rot, scratch_pos);
+    arm->updateCollisionObjectWorldTransforms(scratch_rot, scratch_pos);
+  }
+
+  // World frame of model link l (0 = base) from Bullet's COM frames.
+  Eigen::Isometry3d linkFrame(std::size_t l) const {
+    const btTransform& t = l == 0 ? arm->getBaseWorldTransform()
+                                  : arm->getLink(static_cast<int>(l) - 1).m_cachedWorldTransform;
+    return toEigen(t) * translation(-com[l]);
+  }
+  Eigen::Vector3d toolPoint() const {
+    return toEigen(arm->getLink(model->dof() - 1).m_cachedWorldTransform * toBt(tool_in_com));
+  }
+  Eigen::Isometry3d cylinderPose() const {
+    return cylinder ? toEigen(cylinder->getWorldTransform()) : ghost_pose;
+  }
+
+  void gatherTracked() {
+    const int n = model->dof();
+    for (int i = 0; i < n; ++i)
+      tracked[i] = toEigen(arm->getLink(i).m_cachedWorldTransform.getOrigin());
+    tracked[n] = toolPoint();
+    tracked[n + 1] = cylinder ? toEigen(cylinder->getWorldTransform().getOrigin())
+                              : Eigen::Vector3d(ghost_pose.translation());
+  }
+
+  void placeCylinder(const Eigen::Vector3d& centre) {
+    ghost_pose = translation(centre);
+    if (!cylinder) return;
+    cylinder->setWorldTransform(toBt(ghost_pose));
+    cylinder->setInterpolationWorldTransform(cylinder->getWorldTransform());
+    cylinder->setLinearVelocity(btVector3(0, 0, 0));
+    cylinder->setAngularVelocity(btVector3(0, 0, 0));
+    cylinder->setInterpolationLinearVelocity(btVector3(0, 0, 0));
+    cylinder->setInterpolationAngularVelocity(btVector3(0, 0, 0));
+    cylinder->clearForces();
+  }
+
+  Eigen::Vector3d chooseTarget(const ResetSpec& spec) {
+    const TargetMode mode = spec.mode == TargetMode::kDefault ? options.default_target_mode : spec.mode;
+    if (mode != TargetMode::kExplicit) return drawTarget(mode, *scene, rng);
+    if (!spec.target) invalid("explicit target mode needs a target");
+    const Eigen::Vector3d& t = *spec.target;
+    if (!std::isfinite(t.x()) || !std::isfinite(t.y()))
+      invalid("explicit target x and y must be finite");
+    if (!onTableTop(*scene, t.x(), t.y()))
+      invalid("explicit target (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
+              ") is not on the table top");
+    return {t.x(), t.y(), scene->table.surfaceZ() + 0.5 * scene->cylinder.length};
+  }
+
+  void reset(const ResetSpec& spec) {
+    const Eigen::Vector3d new_target = chooseTarget(spec);  // may throw: nothing touched yet
+    for (int i = 0; i < model->dof(); ++i) {
+      arm->setJointPos(i, 0.0);
+      arm->setJointVel(i, 0.0);
+      motors[i]->setVelocityTarget(0.0);
+      joint_targets[i] = 0.0;
+    }
+    arm->clearForcesAndTorques();
+    arm->clearVelocities();
+    arm->clearConstraintForces();
+    syncArmTransforms();
+    target = new_target;
+    placeCylinder(target);
+    // Cached contact points carry warm-start impulses from the previous episode.
+    for (int i = 0; i < dispatcher.getNumManifolds(); ++i)
+      dispatcher.getManifoldByIndexInternal(i)->clearManifold();
+    solver.reset();
+    contacts = Contacts{};
+    episode_step = 0;
+    sim_time = 0.0;
+    has_reset = true;
+  }
+
+  // Position servo on Bullet's velocity motors (max impulse = effort * dt): commanded speed
+  // = gain * error, clamped to max_speed, and within max_joint_acceleration * dt of the
+  // measured speed. Without that ramp a 1000 N m motor slams a light wrist from rest to
+  // full speed in one step, and a blocked hand chatters on the table for the whole timeout.
+  // max_speed is the URDF velocity only with enforce_velocity_limits: the facts' 1 rad/s
+  // limits were not enforced by the original's Gazebo PID effort controller either, and
+  // honouring them would make every episode last seconds.
+  void commandMotors() {
+    const PhysicsConfig& p = scene->physics;
+    const double dv = p.max_joint_acceleration * dt;
+    for (int i = 0; i < model->dof(); ++i) {
+      const double current = arm->getJointVel(i);
+      double v = p.servo_gain * (joint_targets[i] - arm->getJointPos(i));
+      v = std::clamp(v, current - dv, current + dv);
+      motors[i]->setVelocityTarget(std::clamp(v, -max_speed[i], max_speed[i]));
+    }
+  }
+
+  // Runs until settled or timeout; returns (steps, settled).
+  std::pair<std::uint32_t, bool> run() {
+    gatherTracked();
+    monitor.start(tracked);
+    for (int step = 1; step <= max_steps; ++step) {
+      commandMotors();
+      world.stepSimulation(dt, 0, dt);
+      // The step refreshes the colliders but not the links' cached world transforms.
+      arm->forwardKinematics(scratch_rot, scratch_pos);
+      gatherTracked();
+      if (monitor.update(tracked)) return {static_cast<std::uint32_t>(step), true};
+    }
+    return {static_cast<std::uint32_t>(max_steps), false};
+  }
+
+  void detectContacts() {
+    world.performDiscreteCollisionDetection();  // the final state, not the last step's start
+    contacts.arm_table = contacts.arm_cylinder = false;
+    for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
+      const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
+      bool touching = false;
+      for (int k = 0; k < m->getNumContacts() && !touching; ++k)
+        touching = m->getContactPoint(k).getDistance() < kContactDistance;
+      if (!touching) continue;
+      const int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
+      auto pair = [&](int x, int y) { return (a == x && b == y) || (a == y && b == x); };
+      contacts.arm_table |= pair(kRoleArm, kRoleTable);
+      contacts.arm_cylinder |= pair(kRoleArm, kRoleCylinder) || pair(kRoleMount, kRoleCylinder);
+    }
+    if (cylinder) {
+      const Eigen::Isometry3d pose = cylinderPose();
+      contacts.cylinder_moved = (pose.translation() - ghost_pose.translation()).norm() > kMovedDistance;
+      const double cos_tilt = std::clamp(pose.linear()(2, 2), -1.0, 1.0);
+      contacts.cylinder_toppled = std::acos(cos_tilt) > kToppledAngle;
+    }
+  }
+
+  Observation observe() const {
+    Observation o;
+    o.end_effector = toolPoint();
+    o.cylinder = cylinderPose().translation();
+    // A pushed physical cylinder moves the goal with it, so distance == |ee - target| holds.
+    o.target = cylinder ? o.cylinder : target;
+    o.q.resize(model->dof());
+    o.qd.resize(model->dof());
+    for (int i = 0; i < model->dof(); ++i) {
+      o.q[i] = arm->getJointPos(i);
+      o.qd[i] = arm->getJointVel(i);
+    }
+    o.contacts = contacts;
+    o.episode_step = episode_step;
+    o.sim_time_s = sim_time;
+    return o;
+  }
+};
+
+SimWorld::SimWorld(std::shared_ptr<const RobotModel> model,
+                   std::shared_ptr<const SceneConfig> scene, const SessionOptions& options,
+                   std::uint64_t seed) {
+  if (!model || !scene) invalid("SimWorld needs a robot model and a scene");
+  impl_ = std::make_unique<Impl>(std::move(model), std::move(scene), options, seed);
+}
+
+SimWorld::~SimWorld() = default;
+
+Observation SimWorld::reset(const ResetSpec& spec) {
+  impl_->reset(spec);
+  return impl_->observe();
+}
+
+StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
+  Impl& w = *impl_;
+  const int n = w.model->dof();
+  if (!w.has_reset) throw SimError(SimError::Code::kFailedPrecondition, "execute before reset");
+  if (static_cast<int>(targets.size()) != n)
+    invalid("expected " + std::to_string(n) + " joint targets, got " +
+            std::to_string(targets.size()));
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(targets[i])) invalid("joint target " + std::to_string(i) + " is not finite");
+
+  StepResult r;
+  r.applied_targets.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const JointDesc& j = w.model->joints[i];
+    const double wanted = kind == TargetKind::kDelta ? w.arm->getJointPos(i) + targets[i] : targets[i];
+    const double applied = std::clamp(wanted, j.lower, j.upper);
+    if (applied != wanted) r.clamped_joints.push_back(i);
+    r.applied_targets[i] = applied;
+    w.joint_targets[i] = applied;
+  }
+  ++w.episode_step;
+  const auto [steps, settled] = w.run();
+  r.physics_steps = steps;
+  r.settled = settled;
+  r.sim_time_s = steps * w.dt;
+  w.sim_time += r.sim_time_s;
+  w.detectContacts();
+  r.observation = w.observe();
+  r.distance = (r.observation.end_effector - r.observation.target).norm();
+  return r;
+}
+
+Observation SimWorld::observe() const { return impl_->observe(); }
+
+void SimWorld::visualShapes(std::vector<PosedShape>& out) const {
+  const Impl& w = *impl_;
+  std::size_t count = 2;  // table, cylinder
+  for (const auto& l : w.model->links) count += l.visuals.size();
+  out.resize(count);
+  std::size_t k = 0;
+  for (std::size_t l = 0; l < w.model->links.size(); ++l) {
+    const Eigen::Isometry3d frame = w.linkFrame(l);
+    for (const Shape& s : w.model->links[l].visuals) {
+      out[k].shape = s;
+      out[k++].pose = frame * s.origin;
+    }
+  }
+  const TableConfig& t = w.scene->table;
+  out[k].shape = Shape{};
+  out[k].shape.type = Shape::Type::kBox;
+  out[k].shape.size = t.size;
+  out[k].shape.rgba = t.rgba;
+  out[k++].pose = translation(t.centre);
+  const CylinderConfig& c = w.scene->cylinder;
+  out[k].shape = Shape{};
+  out[k].shape.type = Shape::Type::kCylinder;
+  out[k].shape.size = Eigen::Vector3d(c.radius, c.length, 0.0);
+  out[k].shape.rgba = c.rgba;
+  out[k].pose = w.cylinderPose();
+}
+
+bool SimWorld::hasReset() const { return impl_->has_reset; }
+const SessionOptions& SimWorld::options() const { return impl_->options; }
+const RobotModel& SimWorld::model() const { return *impl_->model; }
+const SceneConfig& SimWorld::scene() const { return *impl_->scene; }
+
+}  // namespace reach::sim

@@ -1,0 +1,17 @@
+#pragma once
+// Where a new target cylinder goes at reset: the paper's spawn rules on the table top.
+#include <Eigen/Core>
+
+#include "reach/common/rng.h"
+#include "reach/sim/scene_config.h"
+#include "reach/sim/sim_world.h"
+
+namespace reach::sim {
+
+// mode is kWholeTable, kHalfTable or kFixed; z is the resting height spawn.target_z.
+Eigen::Vector3d drawTarget(TargetMode mode, const SceneConfig& scene, Rng& rng);
+
+// True when a cylinder centred at (x, y) stands fully on the table top.
+bool onTableTop(const SceneConfig& scene, double x, double y);
+
+}  // namespace reach::sim

@@ -1,0 +1,14 @@
+#pragma once
+// PNG encoding of rendered frames, kept apart from the GL code so only this file needs OpenCV.
+#include <string>
+
+#include "reach/render/image.h"
+
+namespace reach::render {
+
+// Lossless PNG of image.rgb. Throws std::invalid_argument if the buffer does not match the size.
+std::string encodePng(const Image& image);
+// The inverse (RGB, top row first); throws std::invalid_argument if the bytes are not an image.
+Image decodePng(const std::string& png);
+
+}  // namespace reach::render

@@ -1,0 +1,41 @@
+#pragma once
+// Thread-safe offscreen renderer. EGL contexts are current per thread, so one dedicated render
+// thread owns the context and serves callers from a queue; any number of threads may call
+// render() at once (frames are produced one after another).
+#include <memory>
+#include <span>
+#include <string>
+
+#include "reach/common/camera.h"
+#include "reach/render/image.h"
+#include "reach/sim/geometry.h"
+
+namespace reach::render {
+
+class Renderer {
+ public:
+  // Throws std::runtime_error if no EGL display or OpenGL 3.3 core context can be made.
+  static std::unique_ptr<Renderer> create();
+  virtual ~Renderer() = default;
+
+  // Throws std::invalid_argument for sizes outside [1, 4096] or non-finite camera values, and
+  // std::runtime_error if GL fails.
+  Image render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+               bool with_depth);
+  // Same, reusing out's buffers (no allocation when the size repeats). out.depth is cleared
+  // when depth is not requested.
+  virtual void renderInto(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+                          bool with_depth, Image& out) = 0;
+  // GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+  virtual std::string description() const = 0;
+
+  static constexpr int kMaxSide = 4096;
+
+ protected:
+  Renderer() = default;
+};
+
+// Throws std::invalid_argument with a message naming the bad field.
+void validateCamera(const CameraParams& camera);
+
+}  // namespace reach::render

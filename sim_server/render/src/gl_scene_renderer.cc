@@ -1,0 +1,159 @@
+#include "gl_scene_renderer.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "gl_projection.h"
+
+namespace reach::render {
+namespace {
+
+constexpr float kBackground[3] = {0.6f, 0.6f, 0.6f};
+
+void checkGl(const char* where) {
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) {
+    throw std::runtime_error(std::string("GL error ") + std::to_string(err) + " in " + where);
+  }
+}
+
+}  // namespace
+
+GlSceneRenderer::GlSceneRenderer() {
+  const UnitMeshes meshes = buildUnitMeshes();
+  box_ = meshes.box;
+  cylinder_ = meshes.cylinder;
+  sphere_ = meshes.sphere;
+  glGenVertexArrays(1, &vao_);
+  glGenBuffers(1, &vbo_);
+  glGenBuffers(1, &ibo_);
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(meshes.vertices.size() * sizeof(float)),
+               meshes.vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(meshes.indices.size() * sizeof(std::uint32_t)),
+               meshes.indices.data(), GL_STATIC_DRAW);
+  constexpr GLsizei kStride = 6 * sizeof(float);
+  glEnableVertexAttribArray(ShadedProgram::kPositionAttrib);
+  glVertexAttribPointer(ShadedProgram::kPositionAttrib, 3, GL_FLOAT, GL_FALSE, kStride, nullptr);
+  glEnableVertexAttribArray(ShadedProgram::kNormalAttrib);
+  glVertexAttribPointer(ShadedProgram::kNormalAttrib, 3, GL_FLOAT, GL_FALSE, kStride,
+                        reinterpret_cast<const void*>(3 * sizeof(float)));
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  checkGl("setup");
+}
+
+GlSceneRenderer::~GlSceneRenderer() {
+  glDeleteBuffers(1, &ibo_);
+  glDeleteBuffers(1, &vbo_);
+  glDeleteVertexArrays(1, &vao_);
+}
+
+std::string GlSceneRenderer::rendererString() const {
+  const auto* s = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  return s != nullptr ? s : "unknown";
+}
+
+void GlSceneRenderer::render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+                             bool with_depth, Image& out) {
+  const Eigen::Matrix4d clip_from_world =
+      glProjection(intrinsicsFor(camera), camera.width, camera.height, camera.near_plane,
+                   camera.far_plane) *
+      glView(worldFromCamera(camera));
+  framebuffer_.bind(camera.width, camera.height);
+  glViewport(0, 0, camera.width, camera.height);
+  glClearColor(kBackground[0], kBackground[1], kBackground[2], 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  program_.use();
+  glBindVertexArray(vao_);
+  for (const auto& s : shapes) drawShape(clip_from_world, s);
+  readColor(camera.width, camera.height, out);
+  if (with_depth) {
+    readDepth(camera, out);
+  } else {
+    out.depth.clear();
+  }
+  checkGl("render");
+}
+
+void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world,
+                                const sim::PosedShape& s) const {
+  const Eigen::Vector3d& size = s.shape.size;
+  const Eigen::Vector4f& rgba = s.shape.rgba;
+  using Type = sim::Shape::Type;
+  switch (s.shape.type) {
+    case Type::kBox:
+      drawMesh(clip_from_world, s.pose, size, box_, rgba);
+      break;
+    case Type::kCylinder:
+      drawMesh(clip_from_world, s.pose, {size.x(), size.x(), size.y()}, cylinder_, rgba);
+      break;
+    case Type::kSphere:
+      drawMesh(clip_from_world, s.pose, Eigen::Vector3d::Constant(size.x()), sphere_, rgba);
+      break;
+    case Type::kCapsule: {
+      const double r = size.x(), half = 0.5 * size.y();
+      const Eigen::Vector3d ball = Eigen::Vector3d::Constant(r);
+      drawMesh(clip_from_world, s.pose, {r, r, size.y()}, cylinder_, rgba);
+      drawMesh(clip_from_world, s.pose * Eigen::Translation3d(0, 0, half), ball, sphere_, rgba);
+      drawMesh(clip_from_world, s.pose * Eigen::Translation3d(0, 0, -half), ball, sphere_, rgba);
+      break;
+    }
+  }
+}
+
+void GlSceneRenderer::drawMesh(const Eigen::Matrix4d& clip_from_world,
+                               const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale,
+                               const MeshRange& mesh, const Eigen::Vector4f& rgba) const {
+  if ((scale.array() <= 0.0).any()) return;  // degenerate shapes cover no pixels
+  Eigen::Matrix4d model = pose.matrix();
+  model.block<3, 3>(0, 0) *= scale.asDiagonal();
+  const Eigen::Matrix4f mvp = (clip_from_world * model).cast<float>();
+  // Normals transform with the inverse transpose of R * S, i.e. R * S^-1.
+  const Eigen::Matrix3f normal = (pose.linear() * scale.cwiseInverse().asDiagonal()).cast<float>();
+  program_.setShape(mvp.data(), normal.data(), rgba.data());
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.index_count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(mesh.first_index * sizeof(std::uint32_t)));
+}
+
+void GlSceneRenderer::readColor(int width, int height, Image& out) {
+  const auto w = static_cast<std::size_t>(width);
+  const auto h = static_cast<std::size_t>(height);
+  rgba_scratch_.resize(w * h * 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_scratch_.data());
+  out.width = width;
+  out.height = height;
+  out.rgb.resize(w * h * 3);
+  // GL's first row is the bottom one.
+  for (std::size_t row = 0; row < h; ++row) {
+    const std::uint8_t* src = rgba_scratch_.data() + (h - 1 - row) * w * 4;
+    std::uint8_t* dst = out.rgb.data() + row * w * 3;
+    for (std::size_t col = 0; col < w; ++col, src += 4, dst += 3) {
+      dst[0] = src[0];
+      dst[1] = src[1];
+      dst[2] = src[2];
+    }
+  }
+}
+
+void GlSceneRenderer::readDepth(const CameraParams& camera, Image& out) {
+  const auto w = static_cast<std::size_t>(camera.width);
+  const auto h = static_cast<std::size_t>(camera.height);
+  depth_scratch_.resize(w * h);
+  glReadPixels(0, 0, camera.width, camera.height, GL_DEPTH_COMPONENT, GL_FLOAT,
+               depth_scratch_.data());
+  out.depth.resize(w * h);
+  const auto n = static_cast<float>(camera.near_plane);
+  const auto f = static_cast<float>(camera.far_plane);
+  for (std::size_t row = 0; row < h; ++row) {
+    const float* src = depth_scratch_.data() + (h - 1 - row) * w;
+    std::transform(src, src + w, out.depth.data() + row * w,
+                   [n, f](float d) { return linearDepth(d, n, f); });
+  }
+}
+
+}  // namespace reach::render

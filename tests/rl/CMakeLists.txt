@@ -1,0 +1,9 @@
+add_executable(rl_test
+  gradient_test.cc
+  optimizer_io_test.cc
+  replay_her_test.cc
+  reward_normalizer_test.cc
+  algorithm_test.cc
+  curriculum_test.cc)
+target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
+gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)

@@ -1,0 +1,159 @@
+// TD3, DDPG and SAC on the toy arm with fixed seeds: they must solve it, and runs must be
+// reproducible and resumable.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "reach/rl/sac.h"
+#include "reach/rl/td3.h"
+#include "reach/rl/toy_env.h"
+
+namespace reach::rl {
+namespace {
+
+std::unique_ptr<SerialVecEnv> makeEnv(const ToyArmConfig& cfg, int n, std::uint64_t seed) {
+  std::vector<std::unique_ptr<GoalEnv>> envs;
+  for (int i = 0; i < n; ++i) envs.push_back(std::make_unique<ToyArmEnv>(cfg, seed + i));
+  return std::make_unique<SerialVecEnv>(std::move(envs));
+}
+
+OffPolicyConfig toyConfig(const ToyArmConfig& env) {
+  OffPolicyConfig c;
+  c.obs_dim = 6;
+  c.goal_dim = 2;
+  c.action_dim = 2;
+  c.hidden = {64, 64};
+  c.batch_size = 128;
+  c.buffer_size = 20000;
+  c.learning_starts = 300;
+  c.actor_lr = 1e-3;
+  c.critic_lr = 1e-3;
+  c.reward = env.reward;
+  c.her.goal_offset_in_obs = 2;
+  c.seed = 42;
+  // Rewards here are O(1): an entropy coefficient starting at 1 would drown them.
+  c.initial_alpha = 0.05;
+  return c;
+}
+
+enum class Algo { kTd3, kDdpg, kSac };
+
+std::unique_ptr<OffPolicyAgent> makeAgent(Algo algo, const OffPolicyConfig& c) {
+  switch (algo) {
+    case Algo::kTd3:
+      return std::make_unique<Td3>(c);
+    case Algo::kDdpg:
+      return makeDdpg(c);
+    case Algo::kSac:
+      return std::make_unique<Sac>(c);
+  }
+  return nullptr;
+}
+
+struct SolveCase {
+  Algo algo;
+  const char* name;
+  int steps;
+  double min_success;  // at the env threshold, noise-free, 200 episodes
+};
+
+class SolvesOneStepToyArm : public ::testing::TestWithParam<SolveCase> {};
+
+TEST_P(SolvesOneStepToyArm, ReachesStatedSuccessRate) {
+  ToyArmConfig env_cfg;
+  env_cfg.reward = {RewardType::kDense, 0.1};
+  auto env = makeEnv(env_cfg, 1, 7);
+  auto eval_env = makeEnv(env_cfg, 8, 1000);
+  auto agent = makeAgent(GetParam().algo, toyConfig(env_cfg));
+  const double before = agent->evaluate(*eval_env, 200).success_rate;
+  agent->learn(*env, GetParam().steps);
+  const EvaluationResult after = agent->evaluate(*eval_env, 200);
+  std::printf("%s: success %.3f -> %.3f, mean distance %.3f m\n", GetParam().name, before,
+              after.success_rate, after.mean_distance);
+  EXPECT_GE(after.success_rate, GetParam().min_success);
+  EXPECT_LT(before, 0.3);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SolvesOneStepToyArm,
+                         ::testing::Values(SolveCase{Algo::kTd3, "td3", 6000, 0.85},
+                                           SolveCase{Algo::kDdpg, "ddpg", 6000, 0.85},
+                                           SolveCase{Algo::kSac, "sac", 6000, 0.85}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Determinism, SameSeedGivesIdenticalParameters) {
+  for (Algo algo : {Algo::kTd3, Algo::kSac}) {
+    ToyArmConfig env_cfg;
+    env_cfg.one_step = false;
+    Vec<double> p[2];
+    for (auto& params : p) {
+      auto env = makeEnv(env_cfg, 2, 3);
+      auto c = toyConfig(env_cfg);
+      c.learning_starts = 100;
+      auto agent = makeAgent(algo, c);
+      agent->learn(*env, 400);
+      params = agent->parameterVector();
+    }
+    EXPECT_EQ(p[0], p[1]);
+    auto env = makeEnv(env_cfg, 2, 3);
+    auto c = toyConfig(env_cfg);
+    c.seed = 43;
+    auto other = makeAgent(algo, c);
+    other->learn(*env, 400);
+    EXPECT_NE(p[0], other->parameterVector());
+  }
+}
+
+TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
+  for (Algo algo : {Algo::kTd3, Algo::kDdpg, Algo::kSac}) {
+    ToyArmConfig env_cfg;
+    auto c = toyConfig(env_cfg);
+    c.learning_starts = 100;
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "reach_rl_ckpt.bin").string();
+    auto env_a = makeEnv(env_cfg, 1, 5);
+    auto a = makeAgent(algo, c);
+    a->learn(*env_a, 300);
+    a->save(path, /*include_replay=*/true);
+    a->learn(*env_a, 300);
+
+    auto env_b = makeEnv(env_cfg, 1, 5);
+    auto b = makeAgent(algo, c);
+    b->load(path);
+    EXPECT_EQ(b->envSteps(), 300);
+    b->learn(*env_b, 300);
+    EXPECT_EQ(a->updates(), b->updates());
+    EXPECT_EQ(a->parameterVector(), b->parameterVector());
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(Checkpoint, WrongAlgorithmIsRejected) {
+  ToyArmConfig env_cfg;
+  auto c = toyConfig(env_cfg);
+  const std::string path = (std::filesystem::temp_directory_path() / "reach_rl_td3.bin").string();
+  Td3(c).save(path);
+  Sac sac(c);
+  EXPECT_THROW(sac.load(path), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
+TEST(MultiStep, Td3WithHerLearnsToReachWithinTheStepLimit) {
+  ToyArmConfig env_cfg;
+  env_cfg.one_step = false;
+  env_cfg.max_steps = 10;
+  env_cfg.reward = {RewardType::kSparse, 0.1};
+  auto env = makeEnv(env_cfg, 1, 9);
+  auto eval_env = makeEnv(env_cfg, 8, 2000);
+  auto c = toyConfig(env_cfg);
+  c.her.terminate_on_success = true;
+  c.gamma = 0.9;
+  Td3 agent(c);
+  const double before = agent.evaluate(*eval_env, 100).success_rate;
+  agent.learn(*env, 10000);
+  const double after = agent.evaluate(*eval_env, 100).success_rate;
+  std::printf("td3+her multi-step: success %.3f -> %.3f\n", before, after);
+  EXPECT_GE(after, 0.45);  // measured 0.55 with this seed, from 0.0
+}
+
+}  // namespace
+}  // namespace reach::rl
