@@ -1,11 +1,15 @@
 // Gradient updates per second of TD3 and SAC on a filled replay buffer (one thread), for the
 // paper's sizes: obs 12 + goal 3, action 6. "terminal" fills the buffer with one-step episodes
 // (no target networks needed), "nonterminal" with 10-step episodes that never terminate.
+// The label names the kernel path too: run once plain (AVX2 where the CPU has it) and once
+// with REACH_SIMD=generic to compare.
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <string>
 
 #include "reach/rl/sac.h"
+#include "reach/rl/simd_dispatch.h"
 #include "reach/rl/td3.h"
 
 namespace reach::rl {
@@ -48,7 +52,8 @@ void BM_Update(benchmark::State& state) {
   for (auto _ : state) agent.train(1);
   state.counters["updates_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(terminal ? "terminal" : "nonterminal");
+  state.SetLabel(std::string(terminal ? "terminal " : "nonterminal ") +
+                 simd::pathName(simd::activePath()));
 }
 
 void args(benchmark::internal::Benchmark* b) {

@@ -20,8 +20,10 @@ target_link_libraries(reach_agent_app
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 if(TARGET reach_agent_env)
-  add_executable(reach-agent src/main.cc src/reach_env_provider.cc)
-  target_link_libraries(reach-agent PRIVATE reach_agent_app reach_agent_env CLI11::CLI11)
+  add_library(reach_agent_server_envs STATIC src/reach_env_provider.cc)
+  target_link_libraries(reach_agent_server_envs PUBLIC reach_agent_app reach_agent_env)
+  add_executable(reach-agent src/main.cc)
+  target_link_libraries(reach-agent PRIVATE reach_agent_server_envs CLI11::CLI11)
   # The local server is found next to the executable; build it with the agent.
   if(TARGET reach-server)
     add_dependencies(reach-agent reach-server)

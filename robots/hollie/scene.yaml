@@ -40,14 +40,22 @@ physics:
   gravity: 9.81
   stable_tolerance_m: 0.001    # settled: everything moved less than this ...
   stable_window_s: 0.1         # ... over this long
-  servo_gain: 40.0             # 1/s: commanded joint speed = gain * position error, clamped
+  servo_gain: 60.0             # 1/s: commanded joint speed = gain * position error, clamped
   max_joint_speed: 20.0        # rad/s, the clamp unless enforce_velocity_limits
-  max_joint_acceleration: 300.0  # rad/s^2: commanded speed ramps from the measured one
+  max_joint_acceleration: 300.0  # rad/s^2: speed-up ramp from the measured speed; braking is free
   # The facts' 1 rad/s limits of joints 2, 5, 6 are not enforced by default (the original's
   # Gazebo PID effort controller did not enforce them either; honouring them makes every
   # episode seconds long). true clamps each joint to its URDF velocity instead.
   enforce_velocity_limits: false
-  solver_iterations: 20
+  # Gravity and inertia feed-forward torques: the motor rows then only correct residuals,
+  # so free motion tracks within 2 mrad on few solver iterations.
+  servo_feed_forward: true
+  solver_iterations: 10        # while an arm link is near the table (contacts)
+  free_solver_iterations: 3    # while no arm-table contact point exists
+  # A servo pressing into the table stalls: in contact, once the summed joint error has not
+  # dropped by contact_stall_progress (rad) for contact_stall_s, every joint holds its pose.
+  contact_stall_s: 0.05
+  contact_stall_progress: 0.001
   limits:                      # what a session may ask for
     min_rate_hz: 60
     max_rate_hz: 2000

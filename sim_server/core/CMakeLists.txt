@@ -6,6 +6,7 @@ target_link_libraries(reach_geometry INTERFACE Eigen3::Eigen)
 # Simulation core: URDF, scene, Bullet world. Bullet stays private (pimpl in SimWorld).
 add_library(reach_sim STATIC
   src/bullet_shapes.cc
+  src/joint_servo.cc
   src/kinematics.cc
   src/robot_model.cc
   src/scene_config.cc

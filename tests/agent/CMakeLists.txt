@@ -10,3 +10,26 @@ add_dependencies(agent_env_test reach-server)
 gtest_discover_tests(agent_env_test PROPERTIES TIMEOUT 300)
 
 # App tests (reach-agent) go below.
+
+# ---- agent_app_test: reach-agent's configs, training loop, checkpoints and reports ----
+# (owned by the app; the learning test starts a real reach-server.)
+if(TARGET reach_agent_app)
+  add_executable(agent_app_test
+    app_config_test.cc
+    app_learning_test.cc
+    app_report_test.cc
+    app_toy_provider.cc
+    app_training_test.cc)
+  target_link_libraries(agent_app_test PRIVATE
+    reach_agent_app reach_rl nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+    GTest::gtest_main)
+  target_compile_definitions(agent_app_test PRIVATE
+    REACH_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/rl_client/experiments")
+  if(TARGET reach_agent_server_envs AND TARGET reach-server)
+    target_link_libraries(agent_app_test PRIVATE reach_agent_server_envs)
+    target_compile_definitions(agent_app_test PRIVATE REACH_APP_WITH_SERVER=1
+      REACH_SERVER_BIN="$<TARGET_FILE:reach-server>")
+    add_dependencies(agent_app_test reach-server)
+  endif()
+  gtest_discover_tests(agent_app_test PROPERTIES TIMEOUT 300)
+endif()

@@ -118,6 +118,16 @@ TEST(ChildProcessTest, OnLineCallbackSeesEveryLineAndLargeOutputDoesNotBlock) {
   EXPECT_EQ(child->output().back(), "done");
 }
 
+// PR_SET_PDEATHSIG follows the starting thread: here that thread ends at once.
+TEST(ChildProcessTest, KillWithParentEndsChildWithItsStartingThread) {
+  std::unique_ptr<ChildProcess> child;
+  ChildProcess::Options options;
+  options.kill_with_parent = true;
+  std::thread([&] { child = ChildProcess::start("sleep", {"30"}, options); }).join();
+  ASSERT_TRUE(child->wait(5s).has_value());
+  EXPECT_EQ(*child->exitStatus(), 128 + SIGKILL);
+}
+
 TEST(ChildProcessTest, MissingExecutableThrows) {
   EXPECT_THROW(ChildProcess::start("/nonexistent/binary", {}), std::runtime_error);
   EXPECT_THROW(ChildProcess::start("no-such-program-reach", {}), std::runtime_error);

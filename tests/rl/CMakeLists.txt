@@ -1,5 +1,6 @@
 add_executable(rl_test
   gradient_test.cc
+  kernel_test.cc
   optimizer_io_test.cc
   replay_her_test.cc
   reward_normalizer_test.cc
@@ -7,3 +8,7 @@ add_executable(rl_test
   curriculum_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
 gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)
+# Again on the portable kernels: by default the float networks take the AVX2 path where the
+# CPU has it, so the Eigen fallback would otherwise go untested on such machines.
+gtest_discover_tests(rl_test TEST_PREFIX "generic." PROPERTIES ENVIRONMENT "REACH_SIMD=generic"
+                     DISCOVERY_TIMEOUT 30)

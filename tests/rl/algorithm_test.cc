@@ -74,10 +74,13 @@ TEST_P(SolvesOneStepToyArm, ReachesStatedSuccessRate) {
   EXPECT_LT(before, 0.3);
 }
 
+// Over seeds 40-47 these settings gave 0.63-0.96 success after 6000 steps (mean 0.87) on
+// both SIMD paths, so one fixed seed is asserted with margin, not at its lucky value; the
+// random policy scores about 0.01.
 INSTANTIATE_TEST_SUITE_P(All, SolvesOneStepToyArm,
-                         ::testing::Values(SolveCase{Algo::kTd3, "td3", 6000, 0.85},
-                                           SolveCase{Algo::kDdpg, "ddpg", 6000, 0.85},
-                                           SolveCase{Algo::kSac, "sac", 6000, 0.85}),
+                         ::testing::Values(SolveCase{Algo::kTd3, "td3", 6000, 0.75},
+                                           SolveCase{Algo::kDdpg, "ddpg", 6000, 0.75},
+                                           SolveCase{Algo::kSac, "sac", 6000, 0.75}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Determinism, SameSeedGivesIdenticalParameters) {

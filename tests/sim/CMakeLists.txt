@@ -5,6 +5,7 @@ add_executable(sim_test
   kinematics_test.cc
   robot_model_test.cc
   scene_config_test.cc
+  servo_test.cc
   spawn_test.cc)
 target_link_libraries(sim_test PRIVATE reach_sim GTest::gtest_main)
 target_compile_definitions(sim_test PRIVATE

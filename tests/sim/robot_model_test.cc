@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -68,7 +67,7 @@ TEST(HollieModel, MassesAndHandMergedIntoLinkSix) {
   const double masses[6] = {0.29364, 1.68311, 2.1, 1.68311, 0.807, 0.819};
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(m.links[i + 1].mass, masses[i], 1e-9);
   EXPECT_NEAR(m.links[6].mass, 0.819 + 0.1, 1e-9);  // palm 0.06 + four fingers 0.01
-  EXPECT_GT(m.links[6].visuals.size(), 4u);          // link, palm and fingers
+  EXPECT_GT(m.links[6].visuals.size(), 4u);         // link, palm and fingers
   for (const auto& l : m.links) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(l.inertia);
     EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0) << l.name;

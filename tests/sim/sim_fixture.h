@@ -25,10 +25,10 @@ inline std::unique_ptr<SimWorld> makeWorld(std::uint64_t seed = 1, SessionOption
 inline FkResult hollieFk(std::span<const double> q) {
   return forwardKinematics(*hollieModel(), hollieScene()->world_from_base, q);
 }
-// Lowest z over every link frame origin after the base and the tool point.
+// Lowest z over the elbow, wrist and tool points (links 0-2 sit at or below the shoulder).
 inline double lowestPoint(const FkResult& fk) {
   double z = fk.tool.translation().z();
-  for (std::size_t i = 2; i < fk.link_frames.size(); ++i)
+  for (std::size_t i = 3; i < fk.link_frames.size(); ++i)
     z = std::min(z, fk.link_frames[i].translation().z());
   return z;
 }

@@ -22,7 +22,8 @@ TEST(Spawn, WholeTableStaysInBoundsAndOutOfTheBaseCircle) {
   const SpawnConfig& s = hollieScene()->spawn;
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   for (int i = 0; i < 3000; ++i) {
-    const Eigen::Vector3d t = world->reset({.mode = TargetMode::kWholeTable, .target = std::nullopt}).target;
+    const Eigen::Vector3d t =
+        world->reset({.mode = TargetMode::kWholeTable, .target = std::nullopt}).target;
     ASSERT_GE(t.x(), s.x_min);
     ASSERT_LE(t.x(), s.x_max);
     ASSERT_GE(t.y(), s.y_min);
@@ -44,7 +45,8 @@ TEST(Spawn, HalfTableIsAnAnnulusSliceInFrontOfTheBase) {
   const SpawnConfig& s = hollieScene()->spawn;
   double r_lo = 1e9, r_hi = 0;
   for (int i = 0; i < 3000; ++i) {
-    const Eigen::Vector3d t = world->reset({.mode = TargetMode::kHalfTable, .target = std::nullopt}).target;
+    const Eigen::Vector3d t =
+        world->reset({.mode = TargetMode::kHalfTable, .target = std::nullopt}).target;
     ASSERT_GE(t.y(), s.half_y_min);
     ASSERT_LE(t.y(), s.half_y_max);
     ASSERT_GE(toBase(t), s.half_r_min);
@@ -58,7 +60,8 @@ TEST(Spawn, HalfTableIsAnAnnulusSliceInFrontOfTheBase) {
 
 TEST(Spawn, FixedAndDefaultModes) {
   auto world = makeWorld(11);
-  const Eigen::Vector3d t = world->reset({.mode = TargetMode::kFixed, .target = std::nullopt}).target;
+  const Eigen::Vector3d t =
+      world->reset({.mode = TargetMode::kFixed, .target = std::nullopt}).target;
   EXPECT_TRUE(t.isApprox(Eigen::Vector3d(0.45, 0.40, 1.12)));
   SessionOptions o;
   o.default_target_mode = TargetMode::kFixed;

@@ -108,7 +108,7 @@ std::optional<CheckpointFiles> CheckpointDir::latest() const {
 }
 
 std::optional<std::string> CheckpointDir::locate(const std::string& dir) {
-  for (const fs::path p : {fs::path(dir), fs::path(dir) / "checkpoint"}) {
+  for (const fs::path& p : {fs::path(dir), fs::path(dir) / "checkpoint"}) {
     if (fs::exists(p / kManifest)) return p.string();
   }
   return std::nullopt;

@@ -114,20 +114,23 @@ std::string jointsLabel(const std::string& action_space) {
 }
 
 std::string markdownTable(const RunLabels& labels, const EvaluationSummary& s) {
+  // append() chains rather than operator+: GCC 12 warns falsely (-Wrestrict) on the latter.
   std::string header = "| algo | joints | reward | HER | avg d |";
   std::string rule = "|------|--------|--------|-----|-------|";
-  std::string row = "| " + labels.algorithm + " | " + labels.joints + " | " + labels.reward +
-                    " | " + (labels.her ? "yes" : "no") + " | " + fixed(s.mean_distance, 3) + " |";
+  std::string row;
+  row.append("| ").append(labels.algorithm).append(" | ").append(labels.joints);
+  row.append(" | ").append(labels.reward).append(" | ").append(labels.her ? "yes" : "no");
+  row.append(" | ").append(fixed(s.mean_distance, 3)).append(" |");
   for (std::size_t k = 0; k < s.thresholds.size(); ++k) {
     const std::string name = centimetres(s.thresholds[k]);
-    header += " " + name + " |";
-    rule += std::string(name.size() + 2, '-') + "|";
-    row += " " + fixed(s.success[k], 3) + " |";
+    header.append(" ").append(name).append(" |");
+    rule.append(name.size() + 2, '-').append("|");
+    row.append(" ").append(fixed(s.success[k], 3)).append(" |");
   }
-  header += " episodes |";
-  rule += "----------|";
-  row += " " + std::to_string(labels.episodes) + " |";
-  return header + "\n" + rule + "\n" + row + "\n";
+  header.append(" episodes |");
+  rule.append("----------|");
+  row.append(" ").append(std::to_string(labels.episodes)).append(" |");
+  return header.append("\n").append(rule).append("\n").append(row).append("\n");
 }
 
 std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,

@@ -29,9 +29,11 @@ class Section {
   std::string pathTo(const std::string& key) const {
     return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
   }
+  // An undefined node (false in a condition) when the key is absent.
   YAML::Node raw(const std::string& key) {
     seen_.insert(key);
-    return node_.IsMap() ? node_[key] : YAML::Node();
+    if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    return YAML::Node(node_)[key];
   }
 
   template <typename T>
@@ -260,6 +262,12 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
       "target_mode", c.target_mode,
       [](const std::string& v) { return v == "whole_table" || v == "half_table" || v == "fixed"; },
       "whole_table, half_table or fixed");
+  root.get<double>(
+      "physics_rate_hz", c.physics_rate_hz,
+      [](const double& v) { return v == 0.0 || (v >= 60.0 && v <= 2000.0); }, "0 or 60..2000");
+  root.get<double>(
+      "sim_timeout_s", c.sim_timeout_s, [](const double& v) { return v >= 0.0 && v <= 30.0; },
+      "in 0..30");
   root.rejectUnknown();
   return c;
 }

@@ -28,6 +28,9 @@ struct CommonArgs {
   std::vector<std::string> servers;
   std::optional<std::uint64_t> seed;
   std::string out;
+  // The learner needs a few percent of a core (measured): by default the local server's
+  // BatchStep pool gets both cores of the 2-core machine.
+  int local_threads = 2;
 };
 
 // The servers to use: the given ones, or a local headless reach-server for this run.
@@ -36,15 +39,15 @@ struct Servers {
   std::vector<std::string> addresses;
 };
 
-Servers connect(const std::vector<std::string>& given) {
+Servers connect(const std::vector<std::string>& given, int local_threads) {
   Servers s;
   if (!given.empty()) {
     s.addresses = given;
     return s;
   }
-  // One batch thread: the learner takes the other core.
   s.local = reach::startLocalReachServer(
-      "", {"--threads", "1", "--max-sessions", "512", "--log-level", "warn"},
+      "",
+      {"--threads", std::to_string(local_threads), "--max-sessions", "512", "--log-level", "warn"},
       std::chrono::seconds(30));
   std::fprintf(stderr, "reach-agent: started local reach-server on %s\n", s.local->address.c_str());
   s.addresses = {s.local->address};
@@ -99,7 +102,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   }
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
-  Servers servers = connect(c.servers);
+  Servers servers = connect(c.servers, c.local_threads);
   ReachEnvProvider envs(servers.addresses);
   TrainOptions o;
   o.out_dir = out;
@@ -131,7 +134,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
 
 int runEval(const std::string& checkpoint, std::optional<int> episodes, const CommonArgs& c) {
   using namespace reach::agent;
-  Servers servers = connect(c.servers);
+  Servers servers = connect(c.servers, c.local_threads);
   ReachEnvProvider envs(servers.addresses);
   EvalOptions e;
   e.out_dir = c.out;
@@ -153,6 +156,10 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   train->add_option("--server", common.servers,
                     "reach-server HOST:PORT (repeat to spread sessions); none: start a local one");
+  train
+      ->add_option("--local-threads", common.local_threads,
+                   "BatchStep threads of the local reach-server")
+      ->check(CLI::Range(1, 256));
   train->add_option("--out", common.out, "run directory (default runs/<config name>)");
   train->add_flag("--resume", targs.resume, "continue from the run directory's checkpoint");
   train->add_option("--seed", common.seed, "training seed (overrides the config)");
@@ -169,6 +176,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   eval->add_option("--server", common.servers, "reach-server HOST:PORT; none: a local one");
   eval->add_option("--seed", common.seed, "evaluation seed (default: the config's)");
+  eval->add_option("--local-threads", common.local_threads,
+                   "BatchStep threads of the local reach-server")
+      ->check(CLI::Range(1, 256));
   eval->add_option("--out", common.out, "report directory (default <run>/eval)");
   CLI11_PARSE(app, argc, argv);
 

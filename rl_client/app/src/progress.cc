@@ -41,7 +41,7 @@ std::string ProgressDisplay::render(const ProgressInfo& info, double elapsed_s,
   std::string bar;
   if (bar_width > 0) {
     const int full = static_cast<int>(done * bar_width);
-    bar = "[" + std::string(full, '#') + std::string(bar_width - full, '.') + "] ";
+    bar.append("[").append(full, '#').append(bar_width - full, '.').append("] ");
   }
   char buf[256];
   std::snprintf(buf, sizeof(buf),

@@ -18,6 +18,8 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   g.reward = makeReward(c, c.curriculum.start);
   g.target_mode = c.target_mode;
   g.seed = r.seed;
+  g.physics_rate_hz = c.physics_rate_hz;
+  g.sim_timeout_s = c.sim_timeout_s;
   // Targets drawn here from the reset seeds: one round trip per one-step episode.
   g.client_targets = true;
   return std::make_unique<GrpcVecEnv>(std::move(g));

@@ -27,7 +27,11 @@ std::atomic<Path>& state() {
 
 bool avx2Supported() {
 #if defined(__x86_64__) || defined(__i386__)
-  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  // cpu_init makes the check valid even when first reached from a static initialiser.
+  static const bool supported = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
   return supported;
 #else
   return false;

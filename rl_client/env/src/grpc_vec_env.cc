@@ -131,6 +131,7 @@ struct GrpcVecEnv::Impl {
   bool fold_disabled = false;
   std::array<double, kArmJoints> joint_targets{};
   std::vector<double> normalised;
+  std::vector<std::uint8_t> recreated;  // per env: session recreated in this call
   grpc::CompletionQueue cq;
   GrpcEnvStats stats;
 
@@ -185,6 +186,7 @@ GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
   }
   envs.resize(config.num_envs);
   dropped.assign(config.num_envs, 0);
+  recreated.assign(config.num_envs, 0);
   episode_targets.assign(config.num_envs, Target{});
   env_servers.assign(config.num_envs, 0);
   for (int i = 0; i < config.num_envs; ++i) {
@@ -552,7 +554,7 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
                        rl::GoalObservationBatch& out) {
   Impl& m = *impl_;
   m.clearRequests();
-  std::vector<int> sent;
+  bool any_sent = false;
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (!mask[i]) continue;
     ++m.stats.resets;
@@ -570,10 +572,10 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
     } else {
       e.pending_reset = false;
       m.addItem(i, true, false);
-      sent.push_back(i);
+      any_sent = true;
     }
   }
-  if (!sent.empty()) {
+  if (any_sent) {
     const auto failed = m.callServers();
     for (auto& link : m.servers) {
       if (link.item_envs.empty() || !link.status.ok()) continue;
@@ -582,8 +584,8 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
                       link.response.results(static_cast<int>(k)).reset_observation());
       }
     }
-    std::vector<std::uint8_t> affected(m.config.num_envs, 0);
-    m.handleFailures(failed, affected);
+    std::fill(m.recreated.begin(), m.recreated.end(), 0);
+    m.handleFailures(failed, m.recreated);
   }
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (mask[i]) writeColumn(m.envs[i].obs, i, out);
@@ -614,13 +616,13 @@ void GrpcVecEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& o
       m.finishStep(link.item_envs[k], link.response.results(static_cast<int>(k)), out);
     }
   }
-  std::vector<std::uint8_t> affected(m.config.num_envs, 0);
+  std::fill(m.recreated.begin(), m.recreated.end(), 0);
   for (int s : failed) {
-    for (int i : m.servers[s].item_envs) affected[i] = 1;  // in flight: dropped even if moved
+    for (int i : m.servers[s].item_envs) m.recreated[i] = 1;  // in flight: dropped even if moved
   }
-  m.handleFailures(failed, affected);
+  m.handleFailures(failed, m.recreated);
   for (int i = 0; i < m.config.num_envs; ++i) {
-    if (affected[i] || m.envs[i].lost) m.reportDropped(i, out);
+    if (m.recreated[i] || m.envs[i].lost) m.reportDropped(i, out);
   }
 }
 

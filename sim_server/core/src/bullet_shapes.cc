@@ -8,8 +8,7 @@ std::unique_ptr<btCollisionShape> primitive(const Shape& s) {
     case Shape::Type::kBox:
       return std::make_unique<btBoxShape>(toBt(0.5 * s.size));
     case Shape::Type::kCylinder:
-      return std::make_unique<btCylinderShapeZ>(
-          btVector3(s.size[0], s.size[0], 0.5 * s.size[1]));
+      return std::make_unique<btCylinderShapeZ>(btVector3(s.size[0], s.size[0], 0.5 * s.size[1]));
     case Shape::Type::kSphere:
       return std::make_unique<btSphereShape>(s.size[0]);
     case Shape::Type::kCapsule:
@@ -22,7 +21,8 @@ std::unique_ptr<btCollisionShape> primitive(const Shape& s) {
 
 btTransform toBt(const Eigen::Isometry3d& t) {
   const Eigen::Quaterniond q(t.linear());
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(Eigen::Vector3d(t.translation())));
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()),
+                     toBt(Eigen::Vector3d(t.translation())));
 }
 
 Eigen::Isometry3d toEigen(const btTransform& t) {

@@ -46,7 +46,8 @@ Shape toShape(const std::string& source, const std::string& link, const urdf::Ge
       break;
     }
     default:
-      fail(source, "link '" + link + "': mesh geometry is not supported (use box, cylinder, sphere)");
+      fail(source,
+           "link '" + link + "': mesh geometry is not supported (use box, cylinder, sphere)");
   }
   if (!(s.size.array() >= 0.0).all() || !s.size.allFinite())
     fail(source, "link '" + link + "': negative or non-finite geometry size");
@@ -81,8 +82,8 @@ MassProps combine(const MassProps& a, const MassProps& b) {
   out.com = (a.mass * a.com + b.mass * b.com) / out.mass;
   auto shifted = [&](const MassProps& p) {
     const Eigen::Vector3d d = p.com - out.com;
-    return Eigen::Matrix3d(p.inertia +
-                           p.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+    return Eigen::Matrix3d(
+        p.inertia + p.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
   };
   out.inertia = shifted(a) + shifted(b);
   return out;
@@ -129,7 +130,8 @@ struct Builder {
     addShapes(desc, link, owner_from_link);
     current_mass = combine(current_mass, transformed(massOf(link), owner_from_link));
     if (link.name == tool_frame) {
-      if (model.links.size() == 1) fail(source, "tool frame '" + tool_frame + "' is on the fixed base");
+      if (model.links.size() == 1)
+        fail(source, "tool frame '" + tool_frame + "' is on the fixed base");
       model.tool_offset = owner_from_link;
       tool_found = true;
     }
@@ -193,7 +195,8 @@ struct Builder {
     }
     if (!(d.lower < d.upper)) fail(source, "joint '" + j.name + "': lower limit not below upper");
     if (!(d.effort > 0.0)) fail(source, "joint '" + j.name + "': effort limit must be positive");
-    if (!(d.velocity > 0.0)) fail(source, "joint '" + j.name + "': velocity limit must be positive");
+    if (!(d.velocity > 0.0))
+      fail(source, "joint '" + j.name + "': velocity limit must be positive");
     return d;
   }
 

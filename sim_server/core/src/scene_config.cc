@@ -93,7 +93,8 @@ class Reader {
   Eigen::Vector4f rgba(const YAML::Node& n, const std::string& key,
                        const Eigen::Vector4f& fallback) const {
     const Eigen::Vector4d v = vec<4>(n, key, fallback.cast<double>());
-    if ((v.array() < 0.0).any() || (v.array() > 1.0).any()) fail(key, "components must be in [0, 1]");
+    if ((v.array() < 0.0).any() || (v.array() > 1.0).any())
+      fail(key, "components must be in [0, 1]");
     return v.cast<float>();
   }
   // [lo, hi] with lo < hi.
@@ -184,8 +185,8 @@ void readPhysics(const Reader& r, const YAML::Node& n, PhysicsConfig& p) {
   r.onlyKeys(n, "physics",
              {"rate_hz", "timeout_s", "gravity", "stable_tolerance_m", "stable_window_s",
               "servo_gain", "max_joint_speed", "max_joint_acceleration", "enforce_velocity_limits",
-              "solver_iterations",
-              "limits"});
+              "servo_feed_forward", "solver_iterations", "free_solver_iterations",
+              "contact_stall_s", "contact_stall_progress", "limits"});
   if (!n) return;
   const auto lim = n["limits"];
   r.onlyKeys(lim, "physics.limits", {"min_rate_hz", "max_rate_hz", "max_timeout_s"});
@@ -207,16 +208,26 @@ void readPhysics(const Reader& r, const YAML::Node& n, PhysicsConfig& p) {
   if (p.gravity < 0.0) r.fail("physics.gravity", "must be >= 0 (it points along -z)");
   p.stable_tolerance_m =
       r.positive(n["stable_tolerance_m"], "physics.stable_tolerance_m", p.stable_tolerance_m);
-  p.stable_window_s = r.positive(n["stable_window_s"], "physics.stable_window_s", p.stable_window_s);
+  p.stable_window_s =
+      r.positive(n["stable_window_s"], "physics.stable_window_s", p.stable_window_s);
   p.servo_gain = r.positive(n["servo_gain"], "physics.servo_gain", p.servo_gain);
-  p.max_joint_speed = r.positive(n["max_joint_speed"], "physics.max_joint_speed", p.max_joint_speed);
+  p.max_joint_speed =
+      r.positive(n["max_joint_speed"], "physics.max_joint_speed", p.max_joint_speed);
   p.max_joint_acceleration = r.positive(n["max_joint_acceleration"],
                                         "physics.max_joint_acceleration", p.max_joint_acceleration);
-  p.enforce_velocity_limits =
-      r.boolean(n["enforce_velocity_limits"], "physics.enforce_velocity_limits",
-                p.enforce_velocity_limits);
+  p.enforce_velocity_limits = r.boolean(
+      n["enforce_velocity_limits"], "physics.enforce_velocity_limits", p.enforce_velocity_limits);
   p.solver_iterations =
       r.integer(n["solver_iterations"], "physics.solver_iterations", p.solver_iterations, 1, 1000);
+  p.free_solver_iterations =
+      r.integer(n["free_solver_iterations"], "physics.free_solver_iterations",
+                p.free_solver_iterations, 1, 1000);
+  p.servo_feed_forward =
+      r.boolean(n["servo_feed_forward"], "physics.servo_feed_forward", p.servo_feed_forward);
+  p.contact_stall_s =
+      r.positive(n["contact_stall_s"], "physics.contact_stall_s", p.contact_stall_s);
+  p.contact_stall_progress = r.positive(n["contact_stall_progress"],
+                                        "physics.contact_stall_progress", p.contact_stall_progress);
 }
 
 void readCamera(const Reader& r, const YAML::Node& n, SceneConfig& c) {
@@ -252,7 +263,9 @@ void crossCheck(const Reader& r, const SceneConfig& c) {
   const double x0 = t.centre.x() - 0.5 * t.size.x(), x1 = t.centre.x() + 0.5 * t.size.x();
   const double y0 = t.centre.y() - 0.5 * t.size.y(), y1 = t.centre.y() + 0.5 * t.size.y();
   const double m = c.cylinder.radius;
-  auto on = [&](double x, double y) { return x - m >= x0 && x + m <= x1 && y - m >= y0 && y + m <= y1; };
+  auto on = [&](double x, double y) {
+    return x - m >= x0 && x + m <= x1 && y - m >= y0 && y + m <= y1;
+  };
   if (!on(s.x_min, s.y_min) || !on(s.x_max, s.y_max))
     r.fail("spawn.whole_table", "region (plus the cylinder radius) must lie on the table top");
   if (!on(s.x_min, s.half_y_min) || !on(s.x_max, s.half_y_max))
@@ -260,8 +273,8 @@ void crossCheck(const Reader& r, const SceneConfig& c) {
   if (!on(s.fixed.x(), s.fixed.y())) r.fail("spawn.fixed", "must lie on the table top");
   const double rest_z = t.surfaceZ() + 0.5 * c.cylinder.length;
   if (std::abs(s.target_z - rest_z) > 1e-3)
-    r.fail("spawn.target_z", "must equal table surface + cylinder length / 2 = " +
-                                 std::to_string(rest_z));
+    r.fail("spawn.target_z",
+           "must equal table surface + cylinder length / 2 = " + std::to_string(rest_z));
   if (c.physics.stable_window_s >= c.physics.timeout_s)
     r.fail("physics.stable_window_s", "must be shorter than physics.timeout_s");
 }

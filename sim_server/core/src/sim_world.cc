@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "bullet_shapes.h"
+#include "joint_servo.h"
 #include "reach/common/observation_layout.h"
 #include "reach/common/rng.h"
 #include "reach/sim/sim_error.h"
@@ -31,7 +32,6 @@ constexpr int kMountLinks = 2;
 
 enum Role : int { kRoleArm = 1, kRoleMount, kRoleTable, kRoleCylinder };
 
-constexpr double kSolverResidual = 1e-9;   // squared impulse change per iteration
 constexpr double kContactDistance = 1e-3;  // m: a manifold point closer than this touches
 constexpr double kMovedDistance = 5e-3;
 constexpr double kToppledAngle = 30.0 * std::numbers::pi / 180.0;
@@ -94,12 +94,11 @@ struct SimWorld::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btMultiBody> arm;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  std::unique_ptr<JointServo> servo;
   std::unique_ptr<btRigidBody> table;
   std::unique_ptr<btRigidBody> cylinder;  // only with physical_cylinder
 
   std::vector<Eigen::Vector3d> com;  // per model link: COM in the link frame (Bullet frame origin)
-  std::vector<double> max_speed;     // per joint
   Eigen::Vector3d tool_in_com = Eigen::Vector3d::Zero();
   Eigen::Isometry3d ghost_pose = Eigen::Isometry3d::Identity();
 
@@ -107,6 +106,7 @@ struct SimWorld::Impl {
   bool has_reset = false;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   std::vector<double> joint_targets;
+  bool near_table = true;  // an arm-table manifold has points: contacts need more iterations
   Contacts contacts;
   std::uint32_t episode_step = 0;
   double sim_time = 0.0;
@@ -124,9 +124,6 @@ struct SimWorld::Impl {
     max_steps = std::max(1L, std::lround(options.timeout_s * options.physics_rate_hz));
     world.setGravity(btVector3(0, 0, -scene->physics.gravity));
     world.getSolverInfo().m_numIterations = scene->physics.solver_iterations;
-    // Stop iterating once the impulses have converged: the servo needs many iterations
-    // when it starts a move or fights gravity, few once the arm is at rest.
-    world.getSolverInfo().m_leastSquaresResidualThreshold = kSolverResidual;
     buildArm();
     buildTable();
     if (options.physical_cylinder) buildCylinder();
@@ -138,7 +135,7 @@ struct SimWorld::Impl {
   }
 
   ~Impl() {
-    for (auto& m : motors) world.removeMultiBodyConstraint(m.get());
+    if (servo) servo->detach();
     if (arm) world.removeMultiBody(arm.get());
     for (auto& c : colliders) world.removeCollisionObject(c.get());
     if (table) world.removeRigidBody(table.get());
@@ -146,8 +143,7 @@ struct SimWorld::Impl {
   }
 
   btMultiBodyLinkCollider* addCollider(int bullet_link, const LinkDesc& link, std::size_t index) {
-    btCollisionShape* shape =
-        makeCollisionShape(link.collisions, translation(-com[index]), shapes);
+    btCollisionShape* shape = makeCollisionShape(link.collisions, translation(-com[index]), shapes);
     if (!shape) return nullptr;
     auto col = std::make_unique<btMultiBodyLinkCollider>(arm.get(), bullet_link);
     col->setCollisionShape(shape);
@@ -201,13 +197,7 @@ struct SimWorld::Impl {
     for (int i = 0; i < n; ++i)
       if (auto* c = addCollider(i, m.links[i + 1], i + 1)) arm->getLink(i).m_collider = c;
     tool_in_com = m.tool_offset.translation() - com.back();
-    const PhysicsConfig& p = scene->physics;
-    for (int i = 0; i < n; ++i) {
-      const JointDesc& j = m.joints[i];
-      max_speed.push_back(p.enforce_velocity_limits ? j.velocity : p.max_joint_speed);
-      motors.push_back(std::make_unique<btMultiBodyJointMotor>(arm.get(), i, 0.0, j.effort * dt));
-      world.addMultiBodyConstraint(motors.back().get());
-    }
+    servo = std::make_unique<JointServo>(*arm, world, m, scene->physics, dt);
     syncArmTransforms();
   }
 
@@ -224,8 +214,8 @@ struct SimWorld::Impl {
 
   void buildCylinder() {
     const CylinderConfig& c = scene->cylinder;
-    shapes.push_back(std::make_unique<btCylinderShapeZ>(
-        btVector3(c.radius, c.radius, 0.5 * c.length)));
+    shapes.push_back(
+        std::make_unique<btCylinderShapeZ>(btVector3(c.radius, c.radius, 0.5 * c.length)));
     btVector3 inertia;
     shapes.back()->calculateLocalInertia(c.mass, inertia);
     btRigidBody::btRigidBodyConstructionInfo info(c.mass, nullptr, shapes.back().get(), inertia);
@@ -276,7 +266,8 @@ struct SimWorld::Impl {
   }
 
   Eigen::Vector3d chooseTarget(const ResetSpec& spec) {
-    const TargetMode mode = spec.mode == TargetMode::kDefault ? options.default_target_mode : spec.mode;
+    const TargetMode mode =
+        spec.mode == TargetMode::kDefault ? options.default_target_mode : spec.mode;
     if (mode != TargetMode::kExplicit) return drawTarget(mode, *scene, rng);
     if (!spec.target) invalid("explicit target mode needs a target");
     const Eigen::Vector3d& t = *spec.target;
@@ -293,9 +284,9 @@ struct SimWorld::Impl {
     for (int i = 0; i < model->dof(); ++i) {
       arm->setJointPos(i, 0.0);
       arm->setJointVel(i, 0.0);
-      motors[i]->setVelocityTarget(0.0);
       joint_targets[i] = 0.0;
     }
+    servo->reset();
     arm->clearForcesAndTorques();
     arm->clearVelocities();
     arm->clearConstraintForces();
@@ -312,33 +303,39 @@ struct SimWorld::Impl {
     has_reset = true;
   }
 
-  // Position servo on Bullet's velocity motors (max impulse = effort * dt): commanded speed
-  // = gain * error, clamped to max_speed, and within max_joint_acceleration * dt of the
-  // measured speed. Without that ramp a 1000 N m motor slams a light wrist from rest to
-  // full speed in one step, and a blocked hand chatters on the table for the whole timeout.
-  // max_speed is the URDF velocity only with enforce_velocity_limits: the facts' 1 rad/s
-  // limits were not enforced by the original's Gazebo PID effort controller either, and
-  // honouring them would make every episode last seconds.
-  void commandMotors() {
-    const PhysicsConfig& p = scene->physics;
-    const double dv = p.max_joint_acceleration * dt;
-    for (int i = 0; i < model->dof(); ++i) {
-      const double current = arm->getJointVel(i);
-      double v = p.servo_gain * (joint_targets[i] - arm->getJointPos(i));
-      v = std::clamp(v, current - dv, current + dv);
-      motors[i]->setVelocityTarget(std::clamp(v, -max_speed[i], max_speed[i]));
+  // Scans the manifolds once: sets near_table, returns whether a point is within
+  // kContactDistance (touching).
+  bool armTouchesTable() {
+    near_table = false;
+    bool touching = false;
+    for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
+      const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
+      const int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
+      if (!((a == kRoleArm && b == kRoleTable) || (a == kRoleTable && b == kRoleArm))) continue;
+      near_table |= m->getNumContacts() > 0;
+      for (int k = 0; k < m->getNumContacts(); ++k)
+        touching |= m->getContactPoint(k).getDistance() < kContactDistance;
     }
+    return touching;
   }
 
-  // Runs until settled or timeout; returns (steps, settled).
+  // Runs until settled or timeout; returns (steps, settled). Free motion needs only the
+  // motor rows' residuals solved (free_solver_iterations); contacts get solver_iterations.
   std::pair<std::uint32_t, bool> run() {
+    const PhysicsConfig& p = scene->physics;
     gatherTracked();
     monitor.start(tracked);
+    servo->start(joint_targets);
+    bool touching = false;
+    near_table = true;  // the first step solves as if in contact: nothing is known yet
     for (int step = 1; step <= max_steps; ++step) {
-      commandMotors();
+      world.getSolverInfo().m_numIterations =
+          near_table ? p.solver_iterations : p.free_solver_iterations;
+      servo->command(touching);
       world.stepSimulation(dt, 0, dt);
       // The step refreshes the colliders but not the links' cached world transforms.
       arm->forwardKinematics(scratch_rot, scratch_pos);
+      touching = armTouchesTable();
       gatherTracked();
       if (monitor.update(tracked)) return {static_cast<std::uint32_t>(step), true};
     }
@@ -361,7 +358,8 @@ struct SimWorld::Impl {
     }
     if (cylinder) {
       const Eigen::Isometry3d pose = cylinderPose();
-      contacts.cylinder_moved = (pose.translation() - ghost_pose.translation()).norm() > kMovedDistance;
+      contacts.cylinder_moved =
+          (pose.translation() - ghost_pose.translation()).norm() > kMovedDistance;
       const double cos_tilt = std::clamp(pose.linear()(2, 2), -1.0, 1.0);
       contacts.cylinder_toppled = std::acos(cos_tilt) > kToppledAngle;
     }
@@ -414,7 +412,8 @@ StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
   r.applied_targets.resize(n);
   for (int i = 0; i < n; ++i) {
     const JointDesc& j = w.model->joints[i];
-    const double wanted = kind == TargetKind::kDelta ? w.arm->getJointPos(i) + targets[i] : targets[i];
+    const double wanted =
+        kind == TargetKind::kDelta ? w.arm->getJointPos(i) + targets[i] : targets[i];
     const double applied = std::clamp(wanted, j.lower, j.upper);
     if (applied != wanted) r.clamped_joints.push_back(i);
     r.applied_targets[i] = applied;

@@ -27,9 +27,10 @@ class ChildProcess {
     std::function<void(std::string_view)> on_line;
     // Also send the child's stderr through the pipe (default: the child inherits ours).
     bool capture_stderr = false;
-    // The child gets SIGKILL when the thread that started it dies (Linux PR_SET_PDEATHSIG),
-    // so a crashed trainer does not leave a server behind.
-    bool kill_with_parent = true;
+    // The child gets SIGKILL when the parent dies, so a crashed trainer does not leave a
+    // server behind (Linux PR_SET_PDEATHSIG). Linux ties this to the THREAD that started
+    // the child: only set it when that thread lives as long as the process (e.g. main).
+    bool kill_with_parent = false;
     // Recorded lines kept for output(); older ones are dropped.
     std::size_t max_recorded_lines = 2000;
   };

@@ -81,6 +81,10 @@ struct ExperimentConfig {
   std::int64_t checkpoint_every = 2000;  // episodes
   std::int64_t metrics_every = 100;      // episodes between metrics CSV rows
   std::string target_mode = "whole_table";
+  // Session physics (0: the server's defaults, 240 Hz and 5 s). Episodes cost simulated time
+  // until the arm settles, so the rate sets the server's episodes per second.
+  double physics_rate_hz = 0.0;
+  double sim_timeout_s = 0.0;
 
   std::int64_t totalEpisodes() const;
 };

@@ -14,8 +14,8 @@ struct LinkDesc {
   double mass = 0.0;
   Eigen::Isometry3d inertial_origin = Eigen::Isometry3d::Identity();  // COM frame in link frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the COM, in the inertial frame
-  std::vector<Shape> collisions;  // in the link frame
-  std::vector<Shape> visuals;     // in the link frame
+  std::vector<Shape> collisions;                      // in the link frame
+  std::vector<Shape> visuals;                         // in the link frame
 };
 
 struct JointDesc {
@@ -35,7 +35,7 @@ struct RobotModel {
   std::string name;
   std::vector<LinkDesc> links;
   std::vector<JointDesc> joints;
-  std::string tool_frame;                                   // e.g. "ee"
+  std::string tool_frame;                                         // e.g. "ee"
   Eigen::Isometry3d tool_offset = Eigen::Isometry3d::Identity();  // last link -> tool
 
   int dof() const { return static_cast<int>(joints.size()); }

@@ -41,12 +41,19 @@ struct PhysicsConfig {
   double stable_tolerance_m = 0.001;
   double stable_window_s = 0.1;
   // Position servo: commanded joint velocity = clamp(gain * error, +-max_speed), enforced
-  // by Bullet motor constraints limited to the joint's effort.
-  double servo_gain = 25.0;        // 1/s
-  double max_joint_speed = 20.0;   // rad/s, used when URDF limits are not enforced
+  // by Bullet motor constraints limited to the joint's effort, with gravity and inertia
+  // feed-forward torques (servo_feed_forward) so that few solver iterations track it.
+  double servo_gain = 60.0;       // 1/s
+  double max_joint_speed = 20.0;  // rad/s, used when URDF limits are not enforced
   bool enforce_velocity_limits = false;
   double max_joint_acceleration = 300.0;  // rad/s^2, ramp on the commanded speed
-  int solver_iterations = 20;  // Bullet constraint solver (motors and contacts)
+  bool servo_feed_forward = true;
+  int solver_iterations = 10;      // Bullet constraint solver, while the arm is near the table
+  int free_solver_iterations = 3;  // ... and while no arm-table contact point exists
+  // In contact with the table, once the summed joint error has not dropped by
+  // contact_stall_progress (rad) for contact_stall_s, every joint holds where it is.
+  double contact_stall_s = 0.05;
+  double contact_stall_progress = 1e-3;
   double min_rate_hz = 60.0, max_rate_hz = 2000.0, max_timeout_s = 30.0;
 };
 

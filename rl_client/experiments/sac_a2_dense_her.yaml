@@ -1,0 +1,34 @@
+# Paper row: SAC | joints 1-3,5 | dense | HER yes | 4500 episodes
+# Paper result: avg d 0.086 m; success at 20/15/10/7/5/3 cm: 1.000 / 0.992 / 0.840 / - / 0.688 / -
+name: sac_a2_dense_her
+algorithm: sac
+reward: dense
+action_space: A2
+episodes: 4500
+num_envs: 16
+max_tries: 1
+seed: 1
+hyperparameters:
+  lr: 3.0e-4
+  buffer_size: 20000
+  batch_size: 64
+  gamma: 0.98
+  tau: 0.005
+  hidden: [256, 256]
+  learning_starts: 500
+  train_freq: 1
+  gradient_steps: 8
+  entropy_coef: 0.007
+her:
+  strategy: future
+  k: 4
+curriculum:
+  type: consecutive
+  start: 0.20
+  count: 15
+  steps: {large: 0.02, small: 0.01, switch_at: 0.11}
+  floor: 0.02
+evaluation:
+  episodes: 500
+  seed: 987654321
+checkpoint_every: 1000

@@ -1,0 +1,36 @@
+# Paper row: TD3 | joints 1-3 | dense | HER no | 10000 episodes
+# Paper result: avg d 0.057 m; success at 20/15/10/7/5/3 cm: 0.999 / 0.978 / 0.872 / - / 0.542 / -
+name: td3_a1_dense_noher
+algorithm: td3
+reward: dense
+action_space: A1
+episodes: 10000
+num_envs: 16
+max_tries: 1
+seed: 1
+hyperparameters:
+  lr: 1.0e-3
+  buffer_size: 2000
+  batch_size: 100
+  gamma: 0.98
+  tau: 0.005
+  hidden: [256, 256]
+  learning_starts: 500
+  train_freq: 1
+  gradient_steps: 8
+  exploration_noise: 0.1
+  policy_noise: 0.2
+  noise_clip: 0.5
+  policy_delay: 2
+her:
+  strategy: none
+curriculum:
+  type: consecutive
+  start: 0.20
+  count: 15
+  steps: {large: 0.02, small: 0.01, switch_at: 0.11}
+  floor: 0.02
+evaluation:
+  episodes: 500
+  seed: 987654321
+checkpoint_every: 1000

@@ -1,0 +1,34 @@
+# The paper's custom TD3 with evaluation-based threshold scheduling: every 1000 steps 100
+# noise-free episodes; the threshold goes down when 95 % of them succeed. Joints 1-3, dense
+# reward, no HER, 25000 steps (one-step episodes: 25000 episodes).
+# Paper result: avg d 0.057 m; success 0.994 / 0.979 / 0.886 / 0.498 at 20 / 15 / 10 / 5 cm.
+name: td3_custom_eval_schedule
+algorithm: td3
+reward: dense
+action_space: A1
+episodes: 25000
+num_envs: 16
+seed: 1
+hyperparameters:
+  lr: 1.0e-3
+  buffer_size: 2000
+  batch_size: 100
+  hidden: [256, 256]
+  learning_starts: 500
+  gradient_steps: 8
+  policy_noise: 0.2
+  noise_clip: 0.5
+her:
+  strategy: none
+curriculum:
+  type: evaluation
+  start: 0.20
+  every_steps: 1000
+  episodes: 100
+  success_rate: 0.95
+  step: {large: 0.02, small: 0.01, switch_at: 0.11}
+  floor: 0.02
+evaluation:
+  episodes: 500
+  seed: 987654321
+checkpoint_every: 5000

@@ -1,0 +1,219 @@
+// Reports: metrics CSV, evaluation arithmetic on known distances, JSON and Markdown, and the
+// two PNG pictures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app_toy_provider.h"
+#include "reach/agent/agent_factory.h"
+#include "reach/agent/checkpoint_evaluation.h"
+#include "reach/agent/evaluation.h"
+#include "reach/agent/pictures.h"
+#include "reach/agent/progress.h"
+#include "reach/agent/training_metrics.h"
+
+namespace reach::agent {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("reach_app_report_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(RollingStats, KeepsTheLastWindow) {
+  RollingStats r(3);
+  r.add(true, 1.0);
+  r.add(false, 2.0);
+  r.add(true, 3.0);
+  r.add(true, 5.0);
+  EXPECT_DOUBLE_EQ(r.successRate(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(r.meanDistance(), 10.0 / 3.0);
+  rl::BinaryWriter w;
+  r.save(w);
+  RollingStats back(1);
+  rl::BinaryReader rd(w.bytes());
+  back.load(rd);
+  EXPECT_EQ(back.size(), 3);
+  EXPECT_DOUBLE_EQ(back.meanDistance(), 10.0 / 3.0);
+}
+
+TEST(MetricsCsv, WritesReadsAndCutsBackOnResume) {
+  const std::string path = (freshDir("csv") / "metrics.csv").string();
+  std::uint64_t after_two = 0;
+  {
+    MetricsCsv csv(path, std::nullopt);
+    csv.append({100, 100, 40, 0.2, 0.5, 0.12345, 1.5});
+    csv.append({200, 200, 90, 0.18, 0.75, 0.1, 3.0});
+    after_two = csv.length();
+    csv.append({300, 300, 140, 0.16, 0.8, 0.09, 4.5});
+  }
+  EXPECT_EQ(fs::file_size(path),
+            after_two + std::string("300,300,140,0.1600,0.8000,0.09000,4.500\n").size());
+  auto rows = readMetricsCsv(path);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].updates, 90);
+  EXPECT_DOUBLE_EQ(rows[0].rolling_distance, 0.12345);
+  EXPECT_DOUBLE_EQ(rows[2].threshold, 0.16);
+  {
+    MetricsCsv resumed(path, after_two);
+    resumed.append({250, 250, 100, 0.17, 0.7, 0.095, 3.7});
+  }
+  rows = readMetricsCsv(path);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2].episode, 250);
+}
+
+TEST(Evaluation, TargetsFollowTheWholeTableRuleAndTheSeed) {
+  const auto t = drawEvaluationTargets(2000, 7);
+  ASSERT_EQ(t.size(), 2000u);
+  double min_x = 1, max_x = -1, min_y = 1, max_y = -1;
+  for (const auto& p : t) {
+    EXPECT_GE(std::hypot(p[0] - 0.017, p[1] - 0.4), 0.2);
+    EXPECT_DOUBLE_EQ(p[2], 1.12);
+    min_x = std::min(min_x, p[0]);
+    max_x = std::max(max_x, p[0]);
+    min_y = std::min(min_y, p[1]);
+    max_y = std::max(max_y, p[1]);
+  }
+  EXPECT_GE(min_x, -0.44);
+  EXPECT_LT(max_x, 0.48);
+  EXPECT_LT(min_x, -0.42);
+  EXPECT_GT(max_x, 0.46);
+  EXPECT_GE(min_y, -0.48);
+  EXPECT_LT(max_y, 0.44);
+  EXPECT_EQ(drawEvaluationTargets(5, 7)[4], t[4]);
+  EXPECT_NE(drawEvaluationTargets(5, 8)[0], t[0]);
+}
+
+TEST(Evaluation, SummaryOfKnownDistances) {
+  const std::vector<double> d = {0.005, 0.015, 0.025, 0.045, 0.3};
+  const EvaluationSummary s = summarize(d, {0.20, 0.05, 0.02, 0.01});
+  EXPECT_EQ(s.episodes, 5);
+  EXPECT_NEAR(s.mean_distance, 0.078, 1e-12);
+  double var = 0;
+  for (double x : d) var += (x - 0.078) * (x - 0.078);
+  EXPECT_NEAR(s.std_distance, std::sqrt(var / 5), 1e-12);
+  EXPECT_DOUBLE_EQ(s.median_distance, 0.025);
+  EXPECT_DOUBLE_EQ(s.max_distance, 0.3);
+  EXPECT_EQ(s.success, (std::vector<double>{0.8, 0.8, 0.4, 0.2}));
+}
+
+TEST(Evaluation, MarkdownRowInThePapersFormat) {
+  const EvaluationSummary s = summarize({0.01, 0.04, 0.12}, {0.20, 0.15, 0.10, 0.05, 0.03});
+  const RunLabels labels{"SAC", "1-6", "sparse", true, 18000, 0.02};
+  EXPECT_EQ(
+      markdownTable(labels, s),
+      "| algo | joints | reward | HER | avg d | 20cm | 15cm | 10cm | 5cm | 3cm | episodes |\n"
+      "|------|--------|--------|-----|-------|------|------|------|-----|-----|----------|\n"
+      "| SAC | 1-6 | sparse | yes | 0.057 | 1.000 | 1.000 | 0.667 | 0.667 | 0.333 | 18000 |\n");
+}
+
+TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
+  const ExperimentConfig c = parseExperimentConfig(
+      "algorithm: td3\nnum_envs: 4\nreward: dense\nhyperparameters: {hidden: [8]}\n"
+      "evaluation: {episodes: 10, seed: 3, thresholds: [0.2, 0.1]}\n");
+  testing::ToyProvider toys;
+  auto agent = makeAgent(c, {6, 2, 2, 1}, 2, 0.05);
+  // The scripted env reaches |target x|: the expected numbers follow from the targets.
+  const auto targets = drawEvaluationTargets(10, 3);
+  double sum = 0;
+  int within_10 = 0;
+  for (const auto& t : targets) {
+    sum += std::fabs(t[0]);
+    within_10 += std::fabs(t[0]) < 0.1;
+  }
+  const fs::path out = freshDir("eval");
+  EvalOptions o;
+  o.out_dir = out.string();
+  const EvalReport r = evaluateAgent(*agent, c, "A1", 1234, toys, o);
+  EXPECT_EQ(r.summary.episodes, 10);
+  EXPECT_NEAR(r.summary.mean_distance, sum / 10, 1e-6);
+  EXPECT_NEAR(r.summary.success[1], within_10 / 10.0, 1e-12);
+
+  std::ifstream in(r.json_path);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["algorithm"], "TD3");
+  EXPECT_EQ(j["joints"], "1-3");
+  EXPECT_EQ(j["training_episodes"], 1234);
+  EXPECT_EQ(j["evaluation_seed"], 3);
+  EXPECT_NEAR(j["mean_distance"].get<double>(), sum / 10, 1e-6);
+  ASSERT_EQ(j["outcomes"].size(), 10u);
+  EXPECT_NEAR(j["outcomes"][7]["target"][0].get<double>(), targets[7][0], 1e-12);
+  EXPECT_NEAR(j["outcomes"][7]["distance"].get<double>(), std::fabs(targets[7][0]), 1e-6);
+  EXPECT_DOUBLE_EQ(j["success"][1]["threshold"].get<double>(), 0.1);
+  std::ifstream md(r.markdown_path);
+  std::string header;
+  std::getline(md, header);
+  EXPECT_EQ(header, "| algo | joints | reward | HER | avg d | 20cm | 10cm | episodes |");
+  const cv::Mat png = cv::imread(r.targets_picture, cv::IMREAD_COLOR);
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.cols, kTargetsPictureWidth);
+  EXPECT_EQ(png.rows, kTargetsPictureHeight);
+  EXPECT_TRUE(r.curves_picture.empty());  // no metrics CSV given
+}
+
+bool isPng(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char sig[8] = {};
+  in.read(sig, 8);
+  return std::string(sig, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
+}
+
+TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
+  const fs::path d = freshDir("pictures");
+  std::vector<EpisodeOutcome> outcomes;
+  for (const auto& t : drawEvaluationTargets(200, 11)) {
+    outcomes.push_back({t, 0.002 + 0.1 * std::fabs(t[0]), 1});
+  }
+  const std::string targets = (d / "targets.png").string();
+  writeTargetsPicture(targets, outcomes, "test");
+  ASSERT_TRUE(isPng(targets));
+  const cv::Mat t = cv::imread(targets, cv::IMREAD_COLOR);
+  ASSERT_EQ(t.cols, kTargetsPictureWidth);
+  ASSERT_EQ(t.rows, kTargetsPictureHeight);
+  // Coloured markers: some pixels are neither grey nor white.
+  int coloured = 0;
+  for (int y = 0; y < t.rows; ++y) {
+    for (int x = 0; x < t.cols; ++x) {
+      const auto p = t.at<cv::Vec3b>(y, x);
+      coloured += (std::abs(p[0] - p[1]) > 40 || std::abs(p[1] - p[2]) > 40);
+    }
+  }
+  EXPECT_GT(coloured, 2000);
+
+  std::vector<MetricsRow> rows;
+  for (int e = 100; e <= 5000; e += 100) {
+    rows.push_back({e, e, e / 2, std::max(0.02, 0.2 - e * 4e-5), std::min(1.0, e / 4000.0),
+                    0.2 / (1 + e / 500.0), e / 100.0});
+  }
+  const std::string curves = (d / "curves.png").string();
+  writeLearningCurves(curves, rows, "test curves");
+  ASSERT_TRUE(isPng(curves));
+  const cv::Mat c = cv::imread(curves, cv::IMREAD_COLOR);
+  EXPECT_EQ(c.cols, kCurvesPictureWidth);
+  EXPECT_EQ(c.rows, kCurvesPictureHeight);
+  EXPECT_LT(cv::mean(c)[0], 254.0);  // something was drawn
+}
+
+TEST(Progress, RendersRateThresholdAndSuccess) {
+  ProgressDisplay p(stderr, false);
+  ProgressInfo info{500, 1000, 0.08, 0.75, 0.0312, 0, 1};
+  const std::string s = p.render(info, 2.0, 10);
+  EXPECT_NE(s.find("[#####.....]"), std::string::npos) << s;
+  EXPECT_NE(s.find("500/1000 ep"), std::string::npos) << s;
+  EXPECT_NE(s.find("250 ep/s"), std::string::npos) << s;
+  EXPECT_NE(s.find("ETA 00:02"), std::string::npos) << s;
+  EXPECT_NE(s.find("thr 0.080 m"), std::string::npos) << s;
+  EXPECT_NE(s.find("success 0.75"), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace reach::agent
