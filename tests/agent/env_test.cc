@@ -119,13 +119,15 @@ TEST_F(EnvTest, ZeroWidthJointsStayFixed) {
   GrpcVecEnv env(config(2, "A1"));
   Buffers b(env);
   env.reset(b.all, b.seeds, b.obs);
-  // A pose clear of the table (a folded arm pressed into it can push the held joints).
+  // Upper arm upright, forearm horizontal: clear of the table (an arm that hits the table at
+  // speed can bend the held wrist joints; that is contact physics, not the action mapping).
   b.actions.setConstant(0.0f);
+  b.actions.row(1).setConstant(1.0f);  // q2 = 0
   env.step(b.actions, b.step);
-  // A1 holds joints 4-6 at 0; joints 1-3 follow the action. Joint 5 is left out: the
-  // simulated wrist sags under gravity with its target at 0 (a sim matter, reported).
-  for (int q : {3, 5}) {
-    EXPECT_NEAR(b.step.obs.observation(6 + q, 0), 0.0, 0.02)
+  // A1 holds joints 4-6 at 0 while joints 1-3 follow the action; joint 5 carries the hand's
+  // weight here.
+  for (int q : {3, 4, 5}) {
+    EXPECT_NEAR(b.step.obs.observation(6 + q, 0), 0.0, 0.002)
         << "joint " << q + 1 << ": " << b.step.obs.observation.col(0).transpose();
   }
   EXPECT_GT(std::abs(b.step.obs.observation(8, 0)), 0.3);  // q3 at mid range
