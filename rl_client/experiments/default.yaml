@@ -15,8 +15,8 @@ episodes: 18000
 num_envs: 16
 max_tries: 1
 seed: 1
-# Episodes cost simulated time until the arm settles (up to seconds: joints 2, 5 and 6 move
-# at 1 rad/s): 120 Hz halves the server's work per episode against the default 240 Hz.
+# Every episode simulates until the arm settles (1 mm over 0.1 s): 120 Hz halves the
+# server's work per episode against the default 240 Hz, at the cost of coarser contacts.
 physics_rate_hz: 120
 hyperparameters:
   lr: 1.0e-3
