@@ -5,7 +5,8 @@ add_executable(rl_test
   replay_her_test.cc
   reward_normalizer_test.cc
   algorithm_test.cc
-  curriculum_test.cc)
+  curriculum_test.cc
+  dropped_episode_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
 gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)
 # Again on the portable kernels: by default the float networks take the AVX2 path where the

@@ -30,6 +30,7 @@ void StepBatch::resize(const EnvSpec& spec, int n) {
   terminated.assign(n, 0);
   truncated.assign(n, 0);
   success.assign(n, 0);
+  dropped.assign(n, 0);
 }
 
 SerialVecEnv::SerialVecEnv(std::vector<std::unique_ptr<GoalEnv>> envs) : envs_(std::move(envs)) {
@@ -55,6 +56,7 @@ void SerialVecEnv::step(const ConstMatRef<Real>& actions, StepBatch& out) {
     out.terminated[i] = r.terminated;
     out.truncated[i] = r.truncated;
     out.success[i] = r.info.success;
+    out.dropped[i] = 0;
   }
 }
 

@@ -130,6 +130,14 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     env.step(actions, step);
     bool any_done = false;
     for (int i = 0; i < n; ++i) {
+      if (step.dropped[i]) {  // lost in flight: nothing of it is stored or reported
+        episodes[i].clear();
+        returns[i] = 0.0;
+        mask[i] = 1;
+        any_done = true;
+        seeds[i] = rng_.next();
+        continue;
+      }
       const bool done = step.terminated[i] || step.truncated[i];
       episodes[i].append(obs.observation.col(i), obs.achieved_goal.col(i), obs.desired_goal.col(i),
                          actions.col(i), step.reward(i), step.obs.observation.col(i),
@@ -184,6 +192,10 @@ EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
       env.step(actions, step);
       std::fill(mask.begin(), mask.end(), 0);
       for (int i = 0; i < n; ++i) {
+        if (!finished[i] && step.dropped[i]) {  // lost in flight: restart it, count nothing
+          mask[i] = 1;
+          continue;
+        }
         if (finished[i] || !(step.terminated[i] || step.truncated[i])) continue;
         finished[i] = 1;
         --open;
@@ -197,7 +209,11 @@ EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
       obs.achieved_goal = step.obs.achieved_goal;
       obs.desired_goal = step.obs.desired_goal;
       // Finished envs are restarted (and ignored) so that every env can be stepped.
-      if (open > 0) env.reset(mask, seeds, obs);
+      if (open > 0) {
+        for (int i = 0; i < n; ++i)
+          if (mask[i] && !finished[i]) seeds[i] = eval_rng_.next();
+        env.reset(mask, seeds, obs);
+      }
     }
     result.episodes += wave;
   }

@@ -64,6 +64,9 @@ struct StepBatch {
   GoalObservationBatch obs;
   VecR reward, distance;
   std::vector<std::uint8_t> terminated, truncated, success;
+  // The env lost this episode in flight (e.g. its server went away): the transition is not
+  // real, the trainer must discard the episode and reset the env.
+  std::vector<std::uint8_t> dropped;
   void resize(const EnvSpec& spec, int n);
 };
 

@@ -1,0 +1,64 @@
+#pragma once
+// The Q critics shared by TD3/DDPG and SAC: one or two Q(s, a) networks, each with its Polyak
+// target network and its own Adam optimiser. The algorithms differ only in how they build the
+// TD target and which critic gradient drives the actor; this class owns the rest.
+#include <vector>
+
+#include "reach/common/rng.h"
+#include "reach/rl/adam.h"
+#include "reach/rl/binary_io.h"
+#include "reach/rl/mlp.h"
+
+namespace reach::rl {
+
+class CriticEnsemble {
+ public:
+  // Networks Q([state; action]) with the given hidden widths, for batches of up to max_batch.
+  // Weights are drawn by init(), not here, so that owners can draw their actor first.
+  CriticEnsemble(int count, int state_dim, int action_dim, const std::vector<int>& hidden,
+                 int max_batch, double lr);
+  // Pointers into the networks are held by the optimisers.
+  CriticEnsemble(const CriticEnsemble&) = delete;
+  CriticEnsemble& operator=(const CriticEnsemble&) = delete;
+
+  // Draws each critic's weights in turn and starts its target as a copy.
+  void init(Rng& rng);
+
+  int size() const { return static_cast<int>(critics_.size()); }
+  const Mlp<Real>& critic(int i) const { return critics_[i]; }
+
+  // The target networks' action input for n samples: write a' here, then call minTarget.
+  auto targetAction(int n) { return targets_[0].input(n).bottomRows(action_dim_); }
+  // min_i Q'_i(next_state, a') (1 x n), a' as written to targetAction(n).
+  ConstMatRef<Real> minTarget(const ConstMatRef<Real>& next_state);
+
+  // One Adam step per critic on its mean squared TD error (Q_i(s, a) - y)^2 over b samples.
+  void fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action, const VecR& y, int b);
+
+  // d(-mean_j Q_1(s_j, a_j)) / da (action_dim x b), for TD3's deterministic policy gradient.
+  // The critics' parameter gradients are left alone.
+  ConstMatRef<Real> firstActionGrad(const ConstMatRef<Real>& state,
+                                    const ConstMatRef<Real>& action);
+  // d(-mean_j min_i Q_i(s_j, a_j)) / da (action_dim x b), for SAC's actor: each sample's
+  // gradient comes from its smaller critic (ties to the first).
+  ConstMatRef<Real> minActionGrad(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action);
+
+  // target_i = tau * critic_i + (1 - tau) * target_i.
+  void polyak(Real tau);
+
+  void save(BinaryWriter& w) const;
+  void load(BinaryReader& r);
+  // Critic, then its target, for each critic in turn.
+  void appendNetworks(std::vector<const Mlp<Real>*>& nets) const;
+
+ private:
+  // Writes [state; action] into every critic's input and evaluates it.
+  void forwardAll(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action);
+
+  int state_dim_, action_dim_;
+  std::vector<Mlp<Real>> critics_, targets_;
+  std::vector<Adam<Real>> opts_;
+  MatR min_q_, d_action_;
+};
+
+}  // namespace reach::rl
