@@ -49,8 +49,9 @@ int statusFromWait(int st) {
 }
 
 // Child side of fork(): async-signal-safe calls only.
-[[noreturn]] void execChild(const char* path, char* const* argv, int out_fd, int err_pipe,
-                            bool capture_stderr, bool kill_with_parent, pid_t parent) {
+[[noreturn]] void execChild(const char* path, char* const* argv, char* const* envp, int out_fd,
+                            int err_pipe, bool capture_stderr, bool kill_with_parent,
+                            pid_t parent) {
   ::setpgid(0, 0);
   if (kill_with_parent) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -64,7 +65,7 @@ int statusFromWait(int st) {
   for (int sig : {SIGPIPE, SIGTERM, SIGINT}) ::sigaction(sig, &dfl, nullptr);
   if (::dup2(out_fd, STDOUT_FILENO) < 0) ::_exit(127);
   if (capture_stderr && ::dup2(out_fd, STDERR_FILENO) < 0) ::_exit(127);
-  ::execv(path, argv);
+  ::execve(path, argv, envp);
   const int e = errno;
   [[maybe_unused]] auto n = ::write(err_pipe, &e, sizeof e);
   ::_exit(127);
@@ -82,6 +83,10 @@ std::unique_ptr<ChildProcess> ChildProcess::start(const std::string& executable,
   std::vector<char*> argv;
   for (auto& s : argv_strings) argv.push_back(s.data());
   argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** e = environ; *e; ++e) envp.push_back(*e);
+  for (auto& e : options.extra_env) envp.push_back(e.data());
+  envp.push_back(nullptr);
 
   int out[2], err[2];
   if (::pipe2(out, O_CLOEXEC) != 0) throw std::runtime_error("ChildProcess: pipe failed");
@@ -93,7 +98,7 @@ std::unique_ptr<ChildProcess> ChildProcess::start(const std::string& executable,
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid == 0) {
-    execChild(path->c_str(), argv.data(), out[1], err[1], options.capture_stderr,
+    execChild(path->c_str(), argv.data(), envp.data(), out[1], err[1], options.capture_stderr,
               options.kill_with_parent, parent);
   }
   ::close(out[1]);

@@ -1,6 +1,7 @@
 # Starts a real reach-server child process; reused by every integration test above the service.
 add_library(reach_test_server STATIC server_process.cc)
 target_include_directories(reach_test_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(reach_test_server PUBLIC reach_common)
 target_compile_definitions(reach_test_server PRIVATE REACH_SERVER_BIN="$<TARGET_FILE:reach-server>")
 add_dependencies(reach_test_server reach-server)
 

@@ -5,8 +5,9 @@
 
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "reach/common/child_process.h"
 
 namespace reach::testing {
 
@@ -27,7 +28,7 @@ class ServerProcess {
 
   const std::string& address() const { return address_; }  // "127.0.0.1:PORT"
   int port() const { return port_; }
-  pid_t pid() const { return pid_; }
+  pid_t pid() const;
   bool running();
   // Sends sig and waits up to timeout_s for the exit; returns the exit status
   // (128 + signal if killed by a signal, -1 if it did not exit in time).
@@ -39,13 +40,9 @@ class ServerProcess {
                        double timeout_s = 30.0);
 
  private:
-  void readListeningLine(int fd);
-
-  pid_t pid_ = -1;
-  int exit_status_ = -1;
+  std::unique_ptr<ChildProcess> child_;  // its reader thread keeps the stdout pipe drained
   std::string address_;
   int port_ = 0;
-  std::thread drain_;  // keeps reading stdout so the child never blocks on a full pipe
 };
 
 }  // namespace reach::testing

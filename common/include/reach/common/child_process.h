@@ -31,6 +31,8 @@ class ChildProcess {
     // server behind (Linux PR_SET_PDEATHSIG). Linux ties this to the THREAD that started
     // the child: only set it when that thread lives as long as the process (e.g. main).
     bool kill_with_parent = false;
+    // Extra "KEY=VALUE" entries on top of this process's environment.
+    std::vector<std::string> extra_env;
     // Recorded lines kept for output(); older ones are dropped.
     std::size_t max_recorded_lines = 2000;
   };
