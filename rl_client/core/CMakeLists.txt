@@ -2,6 +2,7 @@
 # through the VecGoalEnv interface.
 add_library(reach_rl STATIC
   src/binary_io.cc
+  src/critic_ensemble.cc
   src/curriculum.cc
   src/env.cc
   src/gemm_avx2.cc

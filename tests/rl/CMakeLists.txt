@@ -6,6 +6,7 @@ add_executable(rl_test
   reward_normalizer_test.cc
   algorithm_test.cc
   curriculum_test.cc
+  critic_ensemble_test.cc
   dropped_episode_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
 gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)

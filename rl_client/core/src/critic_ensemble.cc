@@ -1,5 +1,7 @@
 #include "reach/rl/critic_ensemble.h"
 
+#include <algorithm>
+
 namespace reach::rl {
 
 CriticEnsemble::CriticEnsemble(int count, int state_dim, int action_dim,
@@ -8,9 +10,7 @@ CriticEnsemble::CriticEnsemble(int count, int state_dim, int action_dim,
       action_dim_(action_dim),
       min_q_(MatR::Zero(1, max_batch)),
       d_action_(MatR::Zero(action_dim, max_batch)) {
-  std::vector<int> widths{state_dim + action_dim};
-  widths.insert(widths.end(), hidden.begin(), hidden.end());
-  widths.push_back(1);
+  const std::vector<int> widths = mlpWidths(state_dim + action_dim, hidden, 1);
   critics_.reserve(count);
   opts_.reserve(count);
   for (int i = 0; i < count; ++i) {
@@ -45,9 +45,7 @@ void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>
   const Real scale = Real(2) / static_cast<Real>(b);
   for (int i = 0; i < size(); ++i) {
     Mlp<Real>& q = critics_[i];
-    q.input(b).topRows(state_dim_) = state;
-    q.input(b).bottomRows(action_dim_) = action;
-    q.forward(b);
+    evaluate(q, state, action);
     q.gradOutput(b) = scale * (q.output(b) - y.head(b).transpose());
     q.zeroGrad();
     q.backward(b, true, false);
@@ -55,22 +53,19 @@ void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>
   }
 }
 
-void CriticEnsemble::forwardAll(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action) {
+void CriticEnsemble::evaluate(Mlp<Real>& q, const ConstMatRef<Real>& state,
+                              const ConstMatRef<Real>& action) const {
   const int b = static_cast<int>(state.cols());
-  for (auto& q : critics_) {
-    q.input(b).topRows(state_dim_) = state;
-    q.input(b).bottomRows(action_dim_) = action;
-    q.forward(b);
-  }
+  q.input(b).topRows(state_dim_) = state;
+  q.input(b).bottomRows(action_dim_) = action;
+  q.forward(b);
 }
 
 ConstMatRef<Real> CriticEnsemble::firstActionGrad(const ConstMatRef<Real>& state,
                                                   const ConstMatRef<Real>& action) {
   const int b = static_cast<int>(state.cols());
   Mlp<Real>& q = critics_[0];
-  q.input(b).topRows(state_dim_) = state;
-  q.input(b).bottomRows(action_dim_) = action;
-  q.forward(b);
+  evaluate(q, state, action);
   q.gradOutput(b).setConstant(Real(-1) / static_cast<Real>(b));
   q.backward(b, false, true);
   return q.inputGrad(b).bottomRows(action_dim_);
@@ -79,7 +74,7 @@ ConstMatRef<Real> CriticEnsemble::firstActionGrad(const ConstMatRef<Real>& state
 ConstMatRef<Real> CriticEnsemble::minActionGrad(const ConstMatRef<Real>& state,
                                                 const ConstMatRef<Real>& action) {
   const int b = static_cast<int>(state.cols());
-  forwardAll(state, action);
+  for (auto& q : critics_) evaluate(q, state, action);
   const Real g = Real(-1) / static_cast<Real>(b);
   for (int j = 0; j < b; ++j) {
     int smallest = 0;

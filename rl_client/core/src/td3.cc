@@ -3,36 +3,19 @@
 #include <algorithm>
 
 namespace reach::rl {
-namespace {
-
-std::vector<int> widths(int in, const std::vector<int>& hidden, int out) {
-  std::vector<int> w{in};
-  w.insert(w.end(), hidden.begin(), hidden.end());
-  w.push_back(out);
-  return w;
-}
-
-}  // namespace
 
 Td3::Td3(const OffPolicyConfig& c)
     : OffPolicyAgent(c.twin_critics ? "td3" : "ddpg", c),
-      actor_(widths(inputDim(), c.hidden, c.action_dim), Activation::kRelu, Activation::kTanh,
+      actor_(mlpWidths(inputDim(), c.hidden, c.action_dim), Activation::kRelu, Activation::kTanh,
              std::max(c.batch_size, c.max_act_batch)),
       actor_target_(actor_),
+      critics_(c.twin_critics ? 2 : 1, inputDim(), c.action_dim, c.hidden, c.batch_size,
+               c.critic_lr),
       y_(VecR::Zero(c.batch_size)) {
   actor_.init(rng_);
   actor_target_.copyParamsFrom(actor_);
   actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});
-  critics_.reserve(2);
-  critic_targets_.reserve(2);
-  critic_opts_.reserve(2);
-  for (int i = 0; i < numCritics(); ++i) {
-    critics_.emplace_back(widths(inputDim() + c.action_dim, c.hidden, 1), Activation::kRelu,
-                          Activation::kIdentity, c.batch_size);
-    critics_.back().init(rng_);
-    critic_targets_.push_back(critics_.back());
-    critic_opts_.emplace_back(critics_.back().params(), AdamConfig{.lr = c.critic_lr});
-  }
+  critics_.init(rng_);
 }
 
 void Td3::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) {
@@ -62,8 +45,7 @@ void Td3::computeTargets(const Batch& batch) {
   const int n = gatherNonTerminal(batch);
   if (n == 0) return;
   actor_target_.forward(next_state_nt_.leftCols(n));
-  const int in = inputDim();
-  auto next_action = critic_targets_[0].input(n).bottomRows(config_.action_dim);
+  auto next_action = critics_.targetAction(n);
   next_action = actor_target_.output(n);
   if (config_.policy_noise > 0) {
     for (int j = 0; j < n; ++j) {
@@ -74,60 +56,31 @@ void Td3::computeTargets(const Batch& batch) {
       }
     }
   }
-  critic_targets_[0].input(n).topRows(in) = next_state_nt_.leftCols(n);
-  for (int c = 1; c < numCritics(); ++c) {
-    critic_targets_[c].input(n) = critic_targets_[0].input(n);
-  }
-  for (int c = 0; c < numCritics(); ++c) critic_targets_[c].forward(n);
+  const auto q = critics_.minTarget(next_state_nt_.leftCols(n));
   const Real gamma = static_cast<Real>(config_.gamma);
-  for (int k = 0; k < n; ++k) {
-    Real q = critic_targets_[0].output(n)(0, k);
-    for (int c = 1; c < numCritics(); ++c) q = std::min(q, critic_targets_[c].output(n)(0, k));
-    y_(nonterminal_[k]) += gamma * q;
-  }
-}
-
-// Sum of the critics' mean squared TD errors.
-void Td3::updateCritics(const Batch& batch) {
-  const int b = batch.size, in = inputDim();
-  const Real scale = Real(2) / static_cast<Real>(b);
-  for (int c = 0; c < numCritics(); ++c) {
-    Mlp<Real>& q = critics_[c];
-    q.input(b).topRows(in) = state_.leftCols(b);
-    q.input(b).bottomRows(config_.action_dim) = batch.action.leftCols(b);
-    q.forward(b);
-    q.gradOutput(b) = scale * (q.output(b) - y_.head(b).transpose());
-    q.zeroGrad();
-    q.backward(b, true, false);
-    critic_opts_[c].step();
-  }
+  for (int k = 0; k < n; ++k) y_(nonterminal_[k]) += gamma * q(0, k);
 }
 
 // Deterministic policy gradient through the first critic: minimise -mean Q1(s, pi(s)).
 void Td3::updateActor(int b) {
-  const int in = inputDim();
   actor_.forward(state_.leftCols(b));
-  Mlp<Real>& q = critics_[0];
-  q.input(b).topRows(in) = state_.leftCols(b);
-  q.input(b).bottomRows(config_.action_dim) = actor_.output(b);
-  q.forward(b);
-  q.gradOutput(b).setConstant(Real(-1) / static_cast<Real>(b));
-  q.backward(b, false, true);
-  actor_.gradOutput(b) = q.inputGrad(b).bottomRows(config_.action_dim);
+  actor_.gradOutput(b) = critics_.firstActionGrad(state_.leftCols(b), actor_.output(b));
   actor_.zeroGrad();
   actor_.backward(b, true, false);
   actor_opt_.step();
 }
 
+// Critics: minimise sum_i mean (Q_i(s, a) - y)^2; actor and targets every policy_delay updates.
 void Td3::update(const Batch& batch) {
+  const int b = batch.size;
   computeTargets(batch);
-  updateCritics(batch);
+  critics_.fit(state_.leftCols(b), batch.action.leftCols(b), y_, b);
   const int delay = std::max(1, config_.policy_delay);
   if ((updates_ + 1) % delay != 0) return;
-  updateActor(batch.size);
+  updateActor(b);
   const Real tau = static_cast<Real>(config_.tau);
   actor_target_.polyakFrom(actor_, tau);
-  for (int c = 0; c < numCritics(); ++c) critic_targets_[c].polyakFrom(critics_[c], tau);
+  critics_.polyak(tau);
 }
 
 void Td3::saveModel(BinaryWriter& w) const {
@@ -135,11 +88,7 @@ void Td3::saveModel(BinaryWriter& w) const {
   actor_.save(w);
   actor_target_.save(w);
   actor_opt_.save(w);
-  for (int c = 0; c < numCritics(); ++c) {
-    critics_[c].save(w);
-    critic_targets_[c].save(w);
-    critic_opts_[c].save(w);
-  }
+  critics_.save(w);
 }
 
 void Td3::loadModel(BinaryReader& r) {
@@ -147,19 +96,12 @@ void Td3::loadModel(BinaryReader& r) {
   actor_.load(r);
   actor_target_.load(r);
   actor_opt_.load(r);
-  for (int c = 0; c < numCritics(); ++c) {
-    critics_[c].load(r);
-    critic_targets_[c].load(r);
-    critic_opts_[c].load(r);
-  }
+  critics_.load(r);
 }
 
 std::vector<const Mlp<Real>*> Td3::networks() const {
   std::vector<const Mlp<Real>*> nets{&actor_, &actor_target_};
-  for (int c = 0; c < numCritics(); ++c) {
-    nets.push_back(&critics_[c]);
-    nets.push_back(&critic_targets_[c]);
-  }
+  critics_.appendNetworks(nets);
   return nets;
 }
 

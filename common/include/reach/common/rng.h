@@ -16,15 +16,18 @@ class Rng {
   struct State {
     std::array<std::uint64_t, 4> s{};
     double cached_normal = 0.0;
-    bool has_cached_normal = false;
+    // A full word rather than a bool: the struct has no padding, so checkpoints that store
+    // it raw are byte-reproducible.
+    std::uint64_t has_cached_normal = 0;
   };
+  static_assert(sizeof(State) == 6 * sizeof(std::uint64_t), "State must have no padding");
 
   explicit Rng(std::uint64_t seed = 0) { reseed(seed); }
 
   void reseed(std::uint64_t seed) {
     std::uint64_t x = seed;
     for (auto& w : state_.s) w = splitmix64(x);
-    state_.has_cached_normal = false;
+    state_.has_cached_normal = 0;
   }
   // An independent stream for a named purpose, e.g. Rng(seed).derive(kStreamSpawn).
   static Rng derived(std::uint64_t seed, std::uint64_t stream) {
@@ -58,7 +61,7 @@ class Rng {
   // Standard normal (Box-Muller, both values used).
   double normal() {
     if (state_.has_cached_normal) {
-      state_.has_cached_normal = false;
+      state_.has_cached_normal = 0;
       return state_.cached_normal;
     }
     double u1 = uniform();
@@ -67,7 +70,7 @@ class Rng {
     const double r = std::sqrt(-2.0 * std::log(u1));
     const double a = 2.0 * std::numbers::pi * u2;
     state_.cached_normal = r * std::sin(a);
-    state_.has_cached_normal = true;
+    state_.has_cached_normal = 1;
     return r * std::cos(a);
   }
   double normal(double mean, double stddev) { return mean + stddev * normal(); }

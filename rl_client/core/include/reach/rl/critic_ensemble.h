@@ -17,9 +17,12 @@ class CriticEnsemble {
   // Weights are drawn by init(), not here, so that owners can draw their actor first.
   CriticEnsemble(int count, int state_dim, int action_dim, const std::vector<int>& hidden,
                  int max_batch, double lr);
-  // Pointers into the networks are held by the optimisers.
+  // The optimisers hold pointers into the networks' heap storage: a move keeps it in place,
+  // a copy would leave the copy's optimisers stepping the original.
   CriticEnsemble(const CriticEnsemble&) = delete;
   CriticEnsemble& operator=(const CriticEnsemble&) = delete;
+  CriticEnsemble(CriticEnsemble&&) = default;
+  CriticEnsemble& operator=(CriticEnsemble&&) = default;
 
   // Draws each critic's weights in turn and starts its target as a copy.
   void init(Rng& rng);
@@ -52,8 +55,9 @@ class CriticEnsemble {
   void appendNetworks(std::vector<const Mlp<Real>*>& nets) const;
 
  private:
-  // Writes [state; action] into every critic's input and evaluates it.
-  void forwardAll(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action);
+  // Writes [state; action] into q's input and evaluates it.
+  void evaluate(Mlp<Real>& q, const ConstMatRef<Real>& state,
+                const ConstMatRef<Real>& action) const;
 
   int state_dim_, action_dim_;
   std::vector<Mlp<Real>> critics_, targets_;

@@ -23,6 +23,14 @@ struct ParamView {
   Eigen::Index size;
 };
 
+// {in, hidden..., out}, the widths argument of Mlp.
+inline std::vector<int> mlpWidths(int in, const std::vector<int>& hidden, int out) {
+  std::vector<int> w{in};
+  w.insert(w.end(), hidden.begin(), hidden.end());
+  w.push_back(out);
+  return w;
+}
+
 template <typename T>
 class Mlp {
  public:

@@ -3,6 +3,7 @@
 // twin critics with Polyak targets, entropy coefficient either fixed or tuned toward a target
 // entropy (default -dim(A)).
 #include "reach/rl/adam.h"
+#include "reach/rl/critic_ensemble.h"
 #include "reach/rl/off_policy.h"
 #include "reach/rl/squashed_gaussian.h"
 
@@ -24,17 +25,16 @@ class Sac final : public OffPolicyAgent {
 
  private:
   void computeTargets(const Batch& batch);
-  void updateCritics(const Batch& batch);
   void updateActorAndAlpha(int batch_size);
   void drawNoise(int n);
 
   SquashedGaussian head_;
   Mlp<Real> actor_;
-  Mlp<Real> critics_[2], critic_targets_[2];
-  Adam<Real> actor_opt_, critic_opts_[2], alpha_opt_;
+  CriticEnsemble critics_;
+  Adam<Real> actor_opt_, alpha_opt_;
   Real log_alpha_ = 0, log_alpha_grad_ = 0;
   double target_entropy_ = 0;
-  MatR eps_, action_, logp_, d_action_, d_logp_;
+  MatR eps_, action_, logp_, d_logp_;
   VecR y_;
 };
 

@@ -3,6 +3,7 @@
 // actor and target updates. DDPG (Lillicrap et al. 2016) is the same update with one critic,
 // no smoothing and no delay (makeDdpgConfig), plus a fraction of uniformly random actions.
 #include "reach/rl/adam.h"
+#include "reach/rl/critic_ensemble.h"
 #include "reach/rl/off_policy.h"
 
 namespace reach::rl {
@@ -12,7 +13,7 @@ class Td3 final : public OffPolicyAgent {
   explicit Td3(const OffPolicyConfig& config);
 
   const Mlp<Real>& actor() const { return actor_; }
-  const Mlp<Real>& critic(int i) const { return critics_[i]; }
+  const Mlp<Real>& critic(int i) const { return critics_.critic(i); }
 
  protected:
   void update(const Batch& batch) override;
@@ -23,14 +24,11 @@ class Td3 final : public OffPolicyAgent {
 
  private:
   void computeTargets(const Batch& batch);
-  void updateCritics(const Batch& batch);
   void updateActor(int batch_size);
-  int numCritics() const { return config_.twin_critics ? 2 : 1; }
 
   Mlp<Real> actor_, actor_target_;
-  std::vector<Mlp<Real>> critics_, critic_targets_;
   Adam<Real> actor_opt_;
-  std::vector<Adam<Real>> critic_opts_;
+  CriticEnsemble critics_;
   VecR y_;
 };
 
