@@ -1,7 +1,6 @@
 # reach_agent_env: the Reach task over gRPC (reach-server sessions) as a reach_rl VecGoalEnv.
 add_library(reach_agent_env STATIC
-  src/grpc_vec_env.cc
-  src/target_sampler.cc)
+  src/grpc_vec_env.cc)
 target_include_directories(reach_agent_env PUBLIC include PRIVATE src)
 target_link_libraries(reach_agent_env
   PUBLIC reach_rl reach_common

@@ -15,6 +15,7 @@
 #include "reach/agent/pictures.h"
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
+#include "reach/common/rng.h"
 
 namespace reach::agent {
 namespace {
@@ -71,26 +72,10 @@ TEST(MetricsCsv, WritesReadsAndCutsBackOnResume) {
   EXPECT_EQ(rows[2].episode, 250);
 }
 
-TEST(Evaluation, TargetsFollowTheWholeTableRuleAndTheSeed) {
-  const auto t = drawEvaluationTargets(2000, 7);
-  ASSERT_EQ(t.size(), 2000u);
-  double min_x = 1, max_x = -1, min_y = 1, max_y = -1;
-  for (const auto& p : t) {
-    EXPECT_GE(std::hypot(p[0] - 0.017, p[1] - 0.4), 0.2);
-    EXPECT_DOUBLE_EQ(p[2], 1.12);
-    min_x = std::min(min_x, p[0]);
-    max_x = std::max(max_x, p[0]);
-    min_y = std::min(min_y, p[1]);
-    max_y = std::max(max_y, p[1]);
-  }
-  EXPECT_GE(min_x, -0.44);
-  EXPECT_LT(max_x, 0.48);
-  EXPECT_LT(min_x, -0.42);
-  EXPECT_GT(max_x, 0.46);
-  EXPECT_GE(min_y, -0.48);
-  EXPECT_LT(max_y, 0.44);
-  EXPECT_EQ(drawEvaluationTargets(5, 7)[4], t[4]);
-  EXPECT_NE(drawEvaluationTargets(5, 8)[0], t[0]);
+TEST(Evaluation, EpisodeSeedsFollowTheEvaluationSeed) {
+  EXPECT_EQ(evaluationEpisodeSeed(7, 4), evaluationEpisodeSeed(7, 4));
+  EXPECT_NE(evaluationEpisodeSeed(7, 4), evaluationEpisodeSeed(7, 5));
+  EXPECT_NE(evaluationEpisodeSeed(7, 4), evaluationEpisodeSeed(8, 4));
 }
 
 TEST(Evaluation, SummaryOfKnownDistances) {
@@ -122,8 +107,11 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
       "evaluation: {episodes: 10, seed: 3, thresholds: [0.2, 0.1]}\n");
   testing::ToyProvider toys;
   auto agent = makeAgent(c, {6, 2, 2, 1}, 2, 0.05);
-  // The scripted env reaches |target x|: the expected numbers follow from the targets.
-  const auto targets = drawEvaluationTargets(10, 3);
+  // The scripted env reaches |target x| of the target it draws from the episode's reset
+  // seed: the expected numbers follow from the evaluation seed.
+  std::vector<TargetXyz> targets;
+  for (int k = 0; k < 10; ++k)
+    targets.push_back(testing::scriptedTarget(evaluationEpisodeSeed(3, k)));
   double sum = 0;
   int within_10 = 0;
   for (const auto& t : targets) {
@@ -146,7 +134,9 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
   EXPECT_EQ(j["evaluation_seed"], 3);
   EXPECT_NEAR(j["mean_distance"].get<double>(), sum / 10, 1e-6);
   ASSERT_EQ(j["outcomes"].size(), 10u);
-  EXPECT_NEAR(j["outcomes"][7]["target"][0].get<double>(), targets[7][0], 1e-12);
+  // The targets come from the observations (float).
+  EXPECT_NEAR(j["outcomes"][7]["target"][0].get<double>(), targets[7][0], 1e-6);
+  EXPECT_NEAR(j["outcomes"][7]["target"][1].get<double>(), targets[7][1], 1e-6);
   EXPECT_NEAR(j["outcomes"][7]["distance"].get<double>(), std::fabs(targets[7][0]), 1e-6);
   EXPECT_DOUBLE_EQ(j["success"][1]["threshold"].get<double>(), 0.1);
   std::ifstream md(r.markdown_path);
@@ -170,7 +160,9 @@ bool isPng(const std::string& path) {
 TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
   const fs::path d = freshDir("pictures");
   std::vector<EpisodeOutcome> outcomes;
-  for (const auto& t : drawEvaluationTargets(200, 11)) {
+  Rng rng(11);
+  for (int k = 0; k < 200; ++k) {
+    const TargetXyz t{rng.uniform(-0.4, 0.45), rng.uniform(-0.45, 0.4), 1.12};
     outcomes.push_back({t, 0.002 + 0.1 * std::fabs(t[0]), 1});
   }
   const std::string targets = (d / "targets.png").string();

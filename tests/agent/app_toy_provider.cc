@@ -3,7 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reach/common/rng.h"
+
 namespace reach::agent::testing {
+
+TargetXyz scriptedTarget(std::uint64_t seed) {
+  Rng rng(seed);
+  const double x = rng.uniform(-0.4, 0.4);
+  const double y = rng.uniform(-0.4, 0.4);
+  return {x, y, 1.12};
+}
 
 std::unique_ptr<rl::VecGoalEnv> ToyProvider::makeEnv(const ExperimentConfig& c,
                                                      const EnvRequest& r) {
@@ -27,13 +36,19 @@ TargetedEnv ToyProvider::makeTargetedEnv(const ExperimentConfig&, const EnvReque
 }
 
 void ScriptedReachEnv::reset(std::span<const std::uint8_t> mask,
-                             std::span<const std::optional<std::uint64_t>>,
+                             std::span<const std::optional<std::uint64_t>> seeds,
                              rl::GoalObservationBatch& out) {
   current_.resize(n_);
   std::size_t next = 0;
   for (int i = 0; i < n_; ++i) {
     if (!mask[i]) continue;
-    current_[i] = next < pending_.size() ? pending_[next++] : TargetXyz{0.3, 0.3, 1.12};
+    if (next < pending_.size()) {
+      current_[i] = pending_[next++];
+    } else if (seeds[i]) {
+      current_[i] = scriptedTarget(*seeds[i]);
+    } else {
+      current_[i] = TargetXyz{0.3, 0.3, 1.12};
+    }
     out.observation.col(i).setZero();
     out.achieved_goal.col(i).setZero();
     for (int k = 0; k < std::min(spec_.goal_dim, 3); ++k) {

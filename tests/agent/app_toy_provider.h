@@ -23,8 +23,13 @@ class ToyProvider final : public EnvProvider {
   int made_ = 0;
 };
 
+// The target ScriptedReachEnv resets onto for a reset seed (a stand-in for the server's
+// draw; any deterministic function of the seed does).
+TargetXyz scriptedTarget(std::uint64_t seed);
+
 // One-step env of the given sizes whose desired goal is the target (its first goal_dim
-// coordinates) and whose distance reached is |target x| whatever the action.
+// coordinates; explicit targets first, else scriptedTarget(seed)) and whose distance
+// reached is |target x| whatever the action.
 class ScriptedReachEnv final : public rl::VecGoalEnv {
  public:
   ScriptedReachEnv(int num_envs, rl::EnvSpec spec) : n_(num_envs), spec_(spec) {}

@@ -151,11 +151,20 @@ TEST_F(EnvTest, MultiTryEpisodesTruncateOrTerminate) {
       EXPECT_EQ(b.step.reward(i), 0.0f);
     }
   }
+  // The last try also reset the sessions: this reset needs no call.
+  EXPECT_EQ(env.stats().round_trips, 4u);
   // A threshold every pose meets: success ends the episode on its first try.
   env.setRewardFunction({rl::RewardType::kSparse, 10.0});
   env.reset(b.all, b.seeds, b.obs);
+  EXPECT_EQ(env.stats().round_trips, 4u);
+  EXPECT_EQ(env.stats().folded_resets, 2u);
+  EXPECT_EQ(b.obs.observation.middleRows(6, 6).norm(), 0.0f);  // a fresh episode: q = 0
   b.randomActions(rng);
   env.step(b.actions, b.step);
+  // An early end was not known in advance: the next reset is a call of its own.
+  env.reset(b.all, b.seeds, b.obs);
+  EXPECT_EQ(env.stats().round_trips, 6u);
+  EXPECT_EQ(env.stats().folded_resets, 2u);
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(b.step.terminated[i], 1);
     EXPECT_EQ(b.step.truncated[i], 0);
@@ -223,11 +232,10 @@ TEST_F(EnvTest, ExplicitTargetsAreUsedInOrder) {
   EXPECT_EQ(env.pendingTargets(), 0u);
 }
 
-// With client-side targets a reset travels with the next execute; the episodes must be the
-// same as with a round trip per reset, at half the calls.
+// A one-step episode's execute also resets for the next (reset_after); the episodes must
+// be the same as with a round trip per reset, at half the calls.
 TEST_F(EnvTest, FoldedResetsMatchRoundTripResets) {
   auto c = config(4);
-  c.client_targets = true;
   auto c_fold = c;
   c.fold_resets = false;
   GrpcVecEnv plain(c), folded(c_fold);
@@ -256,7 +264,11 @@ TEST_F(EnvTest, FoldedResetsMatchRoundTripResets) {
   EXPECT_EQ(plain.stats().round_trips, 2u * kEpisodes);
   EXPECT_EQ(folded.stats().round_trips, kEpisodes + 1u);
   EXPECT_EQ(folded.stats().folded_resets, 4u * (kEpisodes - 1));
-  EXPECT_EQ(folded.stats().reset_mismatches, 0u);
+  std::cout << "[ round trips ] 4 envs, " << kEpisodes
+            << " one-step episodes each: " << plain.stats().round_trips << " unfolded ("
+            << static_cast<double>(plain.stats().round_trips) / kEpisodes
+            << " per vector episode), " << folded.stats().round_trips << " folded ("
+            << static_cast<double>(folded.stats().round_trips) / kEpisodes << ")\n";
   std::cout << "[ timing ] 4 envs, one-step episodes: " << t_plain / (kEpisodes - 1)
             << " ms/episode with a reset round trip, " << t_fold / (kEpisodes - 1)
             << " ms/episode folded\n";
@@ -331,6 +343,7 @@ TEST(EnvReconnectTest, ServerRestartOnSamePort) {
   EXPECT_FALSE(events.empty());
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(env.dropped()[i], 1);
+    EXPECT_EQ(b.step.dropped[i], 1);
     EXPECT_EQ(b.step.truncated[i], 1);
     EXPECT_EQ(b.step.terminated[i], 0);
   }
@@ -340,6 +353,7 @@ TEST(EnvReconnectTest, ServerRestartOnSamePort) {
   env.step(b.actions, b.step);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(env.dropped()[i], 0);
+    EXPECT_EQ(b.step.dropped[i], 0);
     EXPECT_EQ(b.step.terminated[i], 1);
     EXPECT_NEAR(b.step.distance(i), goalDistance(b.step.obs, i), 1e-5);
   }
@@ -371,6 +385,8 @@ TEST(EnvReconnectTest, FailoverToRemainingServer) {
   EXPECT_EQ(env.dropped()[1], 1);
   EXPECT_EQ(env.dropped()[2], 0);
   EXPECT_EQ(env.dropped()[3], 1);
+  EXPECT_EQ(b.step.dropped[1], 1);
+  EXPECT_EQ(b.step.dropped[2], 0);
   EXPECT_EQ(env.stats().dropped_episodes, 2u);
   env.reset(b.all, b.seeds, b.obs);
   env.step(b.actions, b.step);

@@ -8,6 +8,7 @@ add_dependencies(reach_test_server reach-server)
 add_executable(service_test
   bad_input_test.cc
   batch_concurrency_test.cc
+  batch_reset_after_test.cc
   camera_test.cc
   health_reflection_test.cc
   server_lifecycle_test.cc

@@ -1,6 +1,7 @@
-// Target spawn rules over many draws, and explicit-target validation.
+// Target spawn rules over many draws, seeded resets, and explicit-target validation.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -96,6 +97,53 @@ TEST(Spawn, ExplicitTargetValidated) {
       EXPECT_EQ(e.code(), SimError::Code::kInvalidArgument);
     }
     EXPECT_EQ(world->observe().flat(), before.flat());
+  }
+}
+
+TEST(Spawn, ResetSeedFixesTheTargetWhateverTheSessionAndHistory) {
+  auto fresh = makeWorld(21);
+  auto used = makeWorld(22);
+  for (int i = 0; i < 3; ++i) used->reset({});
+  const std::array<double, 6> q{0.3, -0.2, 0.1, 0.0, 0.2, 0.0};
+  used->execute(q, TargetKind::kAbsolute);
+  for (const TargetMode mode : {TargetMode::kWholeTable, TargetMode::kHalfTable}) {
+    const ResetSpec seeded{.mode = mode, .target = std::nullopt, .seed = 1234};
+    const Eigen::Vector3d a = fresh->reset(seeded).target;
+    const Eigen::Vector3d b = used->reset(seeded).target;
+    EXPECT_EQ(a, b);
+    const ResetSpec other{.mode = mode, .target = std::nullopt, .seed = 1235};
+    EXPECT_NE(fresh->reset(other).target, a);
+  }
+}
+
+TEST(Spawn, SeededResetLeavesTheSessionStreamAlone) {
+  auto plain = makeWorld(23);
+  auto mixed = makeWorld(23);
+  const Eigen::Vector3d first = plain->reset({}).target;
+  EXPECT_EQ(mixed->reset({}).target, first);
+  mixed->reset({.mode = TargetMode::kDefault, .target = std::nullopt, .seed = 99});
+  // The session's next own draw is the one it would have made without the seeded reset.
+  EXPECT_EQ(mixed->reset({}).target, plain->reset({}).target);
+}
+
+TEST(Spawn, SeededDrawsKeepTheSpawnBounds) {
+  auto world = makeWorld(24);
+  const SpawnConfig& s = hollieScene()->spawn;
+  for (std::uint64_t seed = 0; seed < 1000; ++seed) {
+    const Eigen::Vector3d w =
+        world->reset({.mode = TargetMode::kWholeTable, .target = std::nullopt, .seed = seed})
+            .target;
+    ASSERT_GE(w.x(), s.x_min);
+    ASSERT_LE(w.x(), s.x_max);
+    ASSERT_GE(w.y(), s.y_min);
+    ASSERT_LE(w.y(), s.y_max);
+    ASSERT_GE(toBase(w), s.base_radius);
+    const Eigen::Vector3d h =
+        world->reset({.mode = TargetMode::kHalfTable, .target = std::nullopt, .seed = seed}).target;
+    ASSERT_GE(h.y(), s.half_y_min);
+    ASSERT_LE(h.y(), s.half_y_max);
+    ASSERT_GE(toBase(h), s.half_r_min);
+    ASSERT_LE(toBase(h), s.half_r_max);
   }
 }
 

@@ -36,10 +36,9 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
                          EnvProvider& envs, const EvalOptions& o) {
   const int episodes = o.episodes.value_or(c.evaluation.episodes);
   const std::uint64_t seed = o.seed.value_or(c.evaluation.seed);
-  const auto targets = drawEvaluationTargets(episodes, seed);
   EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed};
   TargetedEnv env = envs.makeTargetedEnv(c, r);
-  const auto outcomes = runEvaluation(agent, *env.env, env.set_targets, targets);
+  const auto outcomes = runEvaluation(agent, *env.env, episodes, seed);
   std::vector<double> distances;
   distances.reserve(outcomes.size());
   for (const auto& e : outcomes) distances.push_back(e.distance);
@@ -58,7 +57,7 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   writeFileAtomically(rep.markdown_path, rep.markdown);
   const std::string title = c.name + ": " + labels.algorithm + " joints " + labels.joints + ", " +
                             std::to_string(episodes) + " evaluation targets";
-  writeTargetsPicture(rep.targets_picture, outcomes, title);
+  writeTargetsPicture(rep.targets_picture, outcomes, title, env.base);
   if (!o.metrics_csv.empty() && fs::exists(o.metrics_csv)) {
     rep.curves_picture = (d / "learning_curves.png").string();
     writeLearningCurves(rep.curves_picture, readMetricsCsv(o.metrics_csv),

@@ -12,8 +12,6 @@
 namespace reach::agent {
 namespace {
 
-constexpr double kBaseX = 0.017, kBaseY = 0.4, kBaseRadius = 0.2;
-
 std::string centimetres(double metres) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%gcm", std::round(metres * 1000.0) / 10.0);
@@ -28,21 +26,23 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
-std::vector<TargetXyz> drawEvaluationTargets(int n, std::uint64_t seed, double target_z) {
-  Rng rng(seed);
-  std::vector<TargetXyz> targets;
-  targets.reserve(n);
-  while (static_cast<int>(targets.size()) < n) {
-    const double x = rng.uniform(-0.44, 0.48);
-    const double y = rng.uniform(-0.48, 0.44);
-    if (std::hypot(x - kBaseX, y - kBaseY) >= kBaseRadius) targets.push_back({x, y, target_z});
-  }
-  return targets;
+std::uint64_t evaluationEpisodeSeed(std::uint64_t eval_seed, int episode) {
+  return Rng::derived(eval_seed, static_cast<std::uint64_t>(episode)).next();
 }
 
+namespace {
+
+TargetXyz targetOf(const rl::GoalObservationBatch& obs, int col) {
+  TargetXyz t{};
+  const int dims = std::min<int>(static_cast<int>(obs.desired_goal.rows()), 3);
+  for (int k = 0; k < dims; ++k) t[k] = static_cast<double>(obs.desired_goal(k, col));
+  return t;
+}
+
+}  // namespace
+
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
-                                          const SetTargets& set_targets,
-                                          const std::vector<TargetXyz>& targets) {
+                                          int episodes, std::uint64_t eval_seed) {
   const rl::EnvSpec spec = env.spec();
   const int n = env.numEnvs();
   env.setRewardFunction(agent.rewardFunction());
@@ -52,13 +52,17 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
   step.resize(spec, n);
   rl::MatR actions(spec.action_dim, n);
   std::vector<std::uint8_t> all(n, 1), open(n, 0);
-  const std::vector<std::optional<std::uint64_t>> no_seeds(n);
-  std::vector<EpisodeOutcome> out(targets.size());
-  for (std::size_t first = 0; first < targets.size(); first += n) {
-    const int wave = static_cast<int>(std::min<std::size_t>(n, targets.size() - first));
-    set_targets(std::vector<TargetXyz>(targets.begin() + first, targets.begin() + first + wave));
-    env.reset(all, no_seeds, obs);
+  std::vector<std::optional<std::uint64_t>> seeds(n);
+  std::vector<EpisodeOutcome> out(static_cast<std::size_t>(std::max(episodes, 0)));
+  for (int first = 0; first < episodes; first += n) {
+    const int wave = std::min(n, episodes - first);
     // Envs beyond the wave step along on targets of their own and are ignored.
+    for (int i = 0; i < n; ++i) {
+      seeds[i] =
+          i < wave ? std::optional(evaluationEpisodeSeed(eval_seed, first + i)) : std::nullopt;
+    }
+    env.reset(all, seeds, obs);
+    for (int i = 0; i < wave; ++i) out[first + i].target = targetOf(obs, i);
     std::fill(open.begin(), open.end(), 0);
     std::fill(open.begin(), open.begin() + wave, 1);
     int remaining = wave;
@@ -69,7 +73,8 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
         if (!open[i] || !(step.terminated[i] || step.truncated[i])) continue;
         open[i] = 0;
         --remaining;
-        out[first + i] = EpisodeOutcome{targets[first + i], step.distance(i), t};
+        out[first + i].distance = step.distance(i);
+        out[first + i].steps = t;
       }
       if (t > 10000) throw std::runtime_error("evaluation: episodes do not end");
       obs.observation = step.obs.observation;

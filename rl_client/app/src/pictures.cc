@@ -120,20 +120,42 @@ void drawColourBar(cv::Mat& img, cv::Rect bar, double max_d) {
   text(img, "distance (cm)", {bar.x + bar.width / 2, bar.y - 12}, 0.45, true);
 }
 
+// The region of the targets and the base circle with a margin, square pixels.
+Axes targetAxes(const std::vector<EpisodeOutcome>& outcomes,
+                const std::optional<ExclusionCircle>& base) {
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  const auto cover = [&](double xl, double xh, double yl, double yh) {
+    x0 = std::min(x0, xl);
+    x1 = std::max(x1, xh);
+    y0 = std::min(y0, yl);
+    y1 = std::max(y1, yh);
+  };
+  for (const auto& o : outcomes) cover(o.target[0], o.target[0], o.target[1], o.target[1]);
+  if (base)
+    cover(base->x - base->radius, base->x + base->radius, base->y - base->radius,
+          base->y + base->radius);
+  if (x0 > x1) cover(-0.5, 0.5, -0.5, 0.5);  // nothing to show
+  const double half = 0.5 * std::max({x1 - x0, y1 - y0, 0.1}) + 0.03;
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  return {cv::Rect(100, 60, 620, 620), cx - half, cx + half, cy - half, cy + half};
+}
+
 }  // namespace
 
 void writeTargetsPicture(const std::string& path, const std::vector<EpisodeOutcome>& outcomes,
-                         const std::string& title) {
+                         const std::string& title, const std::optional<ExclusionCircle>& base) {
   cv::Mat img(kTargetsPictureHeight, kTargetsPictureWidth, CV_8UC3, kWhite);
-  // The spawn region with a margin, square pixels.
-  const Axes a{cv::Rect(100, 60, 620, 620), -0.47, 0.51, -0.51, 0.47};
+  const Axes a = targetAxes(outcomes, base);
   drawAxes(img, a, "x (m)", "y (m)", title);
   cv::Mat plot = img(a.area);
-  const cv::Point base = a.px(0.017, 0.4);
-  const int radius = static_cast<int>(std::lround(0.2 / (a.x1 - a.x0) * a.area.width));
-  cv::circle(plot, base - a.area.tl(), radius, cv::Scalar(230, 230, 230), cv::FILLED, cv::LINE_AA);
-  cv::circle(plot, base - a.area.tl(), radius, kBlack, 1, cv::LINE_AA);
-  text(img, "base", {base.x, base.y + 5}, 0.45, true);
+  if (base) {
+    const cv::Point centre = a.px(base->x, base->y);
+    const int radius = static_cast<int>(std::lround(base->radius / (a.x1 - a.x0) * a.area.width));
+    cv::circle(plot, centre - a.area.tl(), radius, cv::Scalar(230, 230, 230), cv::FILLED,
+               cv::LINE_AA);
+    cv::circle(plot, centre - a.area.tl(), radius, kBlack, 1, cv::LINE_AA);
+    text(img, "base", {centre.x, centre.y + 5}, 0.45, true);
+  }
   double max_d = 0.0;
   for (const auto& o : outcomes) max_d = std::max(max_d, o.distance);
   // Colour scale: up to the worst distance, in whole centimetres, at least 2 cm.

@@ -9,7 +9,8 @@ namespace reach::agent {
 namespace {
 
 std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
-                                        const ExperimentConfig& c, const EnvRequest& r) {
+                                        const ExperimentConfig& c, const EnvRequest& r,
+                                        bool fold_resets) {
   GrpcEnvConfig g;
   g.servers = servers;
   g.num_envs = r.num_envs;
@@ -20,8 +21,9 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   g.seed = r.seed;
   g.physics_rate_hz = c.physics_rate_hz;
   g.sim_timeout_s = c.sim_timeout_s;
-  // Targets drawn here from the reset seeds: one round trip per one-step episode.
-  g.client_targets = true;
+  // Training: a finished one-step episode's step also starts the next (one round trip per
+  // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
+  g.fold_resets = fold_resets;
   return std::make_unique<GrpcVecEnv>(std::move(g));
 }
 
@@ -35,15 +37,16 @@ std::unique_ptr<rl::VecGoalEnv> adapt(std::unique_ptr<GrpcVecEnv> env, const Env
 
 std::unique_ptr<rl::VecGoalEnv> ReachEnvProvider::makeEnv(const ExperimentConfig& c,
                                                           const EnvRequest& r) {
-  return adapt(makeGrpcEnv(servers_, c, r), r);
+  return adapt(makeGrpcEnv(servers_, c, r, true), r);
 }
 
 TargetedEnv ReachEnvProvider::makeTargetedEnv(const ExperimentConfig& c, const EnvRequest& r) {
-  auto env = makeGrpcEnv(servers_, c, r);
+  auto env = makeGrpcEnv(servers_, c, r, false);
   GrpcVecEnv* raw = env.get();
   TargetedEnv t;
   t.env = adapt(std::move(env), r);
   t.set_targets = [raw](std::vector<TargetXyz> targets) { raw->setTargets(std::move(targets)); };
+  if (const auto b = raw->baseExclusion()) t.base = ExclusionCircle{b->x, b->y, b->radius};
   return t;
 }
 

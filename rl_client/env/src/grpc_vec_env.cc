@@ -11,7 +11,6 @@
 #include "reach/common/observation_layout.h"
 #include "reach/common/rng.h"
 #include "reach/v1/reach.grpc.pb.h"
-#include "target_sampler.h"
 
 namespace reach::agent {
 namespace {
@@ -21,9 +20,7 @@ using Clock = std::chrono::steady_clock;
 using Flat = std::array<double, kObservationSize>;
 
 constexpr std::uint64_t kSessionSeedStream = 1;
-constexpr std::uint64_t kTargetStream = 2;
-constexpr std::uint64_t kEpisodeTargetStream = 3;
-constexpr double kPredictionTolerance = 1e-9;
+constexpr std::uint64_t kEpisodeSeedStream = 3;
 
 // A failed call, with the server it went to.
 struct RpcError : std::runtime_error {
@@ -56,16 +53,11 @@ std::string codeName(grpc::StatusCode code) {
   }
 }
 
-v1::TargetMode targetModeOf(TargetRule rule) {
-  switch (rule) {
-    case TargetRule::kHalfTable:
-      return v1::TARGET_MODE_HALF_TABLE;
-    case TargetRule::kFixed:
-      return v1::TARGET_MODE_FIXED;
-    case TargetRule::kWholeTable:
-      break;
-  }
-  return v1::TARGET_MODE_WHOLE_TABLE;
+std::optional<v1::TargetMode> parseTargetMode(const std::string& name) {
+  if (name == "whole_table") return v1::TARGET_MODE_WHOLE_TABLE;
+  if (name == "half_table") return v1::TARGET_MODE_HALF_TABLE;
+  if (name == "fixed") return v1::TARGET_MODE_FIXED;
+  return std::nullopt;
 }
 
 Flat flatOf(const v1::Observation& o) {
@@ -106,9 +98,13 @@ struct EnvState {
   int generation = 0;  // sessions created for this env so far
   int tries = 0;
   bool episode_active = false;
-  bool lost = false;           // session recreated while its episode was in flight
-  bool pending_reset = false;  // reset goes out with the next execute
-  v1::ResetRequest reset;      // how the current episode was (or will be) reset
+  bool lost = false;  // session recreated while its episode was in flight
+  // The last step reset the session for the next episode (BatchItem.reset_after) and obs
+  // is that episode's first observation: the caller's reset takes it without a call.
+  bool prefetched = false;
+  bool reset_after_sent = false;  // in the call in flight
+  std::uint64_t episodes = 0;     // episodes started, for the derived episode seeds
+  v1::ResetRequest reset;         // how the current episode was (or will be) reset
   Flat obs{};
 };
 
@@ -118,17 +114,14 @@ struct GrpcVecEnv::Impl {
   GrpcEnvConfig config;
   ActionSpace action_space;
   rl::EnvSpec spec;
-  TargetSampler sampler;
   v1::TargetMode mode = v1::TARGET_MODE_WHOLE_TABLE;
-  Rng target_rng;
   std::vector<ServerLink> servers;
   std::vector<EnvState> envs;
   std::vector<std::uint8_t> dropped;
   std::vector<Target> episode_targets;
   std::vector<int> env_servers;
   std::deque<Target> queued_targets;
-  std::optional<Flat> rest_obs;  // arm at rest after a reset; the target part is unused
-  bool fold_disabled = false;
+  std::optional<BaseExclusion> base_exclusion;
   std::array<double, kArmJoints> joint_targets{};
   std::vector<double> normalised;
   std::vector<std::uint8_t> recreated;  // per env: session recreated in this call
@@ -145,15 +138,17 @@ struct GrpcVecEnv::Impl {
   void connect(int s);
   void readSpec();
   void createSession(int i);
+  std::uint64_t nextEpisodeSeed(int i);
   void prepareReset(int i, std::optional<std::uint64_t> seed);
+  // Reset the session right after this step: the episode ends with it whatever happens, and
+  // the next episode's settings are known (no explicit targets queued).
   bool foldable(const EnvState& e) const {
-    return config.fold_resets && !fold_disabled && rest_obs && !e.lost &&
-           e.reset.target_mode() == v1::TARGET_MODE_EXPLICIT;
+    return config.fold_resets && queued_targets.empty() && e.tries + 1 >= config.max_tries;
   }
-  Flat predictedReset(const EnvState& e) const;
   void acceptReset(int i, const v1::Observation& o);
+  void startEpisode(int i);
   void clearRequests();
-  void addItem(int i, bool reset, bool execute);
+  void addItem(int i, bool reset, bool execute, bool reset_after = false);
   std::vector<int> callServers();
   void resetSync(const std::vector<int>& env_ids);
   std::vector<int> recover(int failed, const RpcError& why);
@@ -171,11 +166,11 @@ GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
   if (!space)
     throw std::invalid_argument("GrpcVecEnv: unknown action space " + config.action_space);
   action_space = *space;
-  const auto rule = parseTargetRule(config.target_mode);
-  if (!rule) throw std::invalid_argument("GrpcVecEnv: unknown target mode " + config.target_mode);
-  sampler.rule = *rule;
-  mode = targetModeOf(*rule);
-  target_rng = Rng::derived(config.seed, kTargetStream);
+  const auto parsed = parseTargetMode(config.target_mode);
+  if (!parsed) {
+    throw std::invalid_argument("GrpcVecEnv: unknown target mode " + config.target_mode);
+  }
+  mode = *parsed;
   spec = {kObservationSize, kGoalSize, action_space.activeDims(), config.max_tries};
   normalised.resize(spec.action_dim);
 
@@ -237,14 +232,10 @@ void GrpcVecEnv::Impl::readSpec() {
     throw std::runtime_error("GrpcVecEnv: server observation has " +
                              std::to_string(s.observation_layout_size()) + " values");
   }
-  if (s.has_table()) {
+  if (s.has_table() && s.table().base_exclusion_radius() > 0.0) {
     const auto& t = s.table();
-    if (t.target_z() != 0.0) sampler.target_z = t.target_z();
-    if (t.base_exclusion_radius() > 0.0) {
-      sampler.base_x = t.base_exclusion_centre().x();
-      sampler.base_y = t.base_exclusion_centre().y();
-      sampler.base_radius = t.base_exclusion_radius();
-    }
+    base_exclusion = BaseExclusion{t.base_exclusion_centre().x(), t.base_exclusion_centre().y(),
+                                   t.base_exclusion_radius()};
   }
 }
 
@@ -271,47 +262,47 @@ void GrpcVecEnv::Impl::createSession(int i) {
   e.session = resp.session_id();
   ++e.generation;
   ++stats.sessions_created;
-  e.pending_reset = false;
+  e.prefetched = false;
   if (e.episode_active) e.lost = true;
   e.episode_active = false;
 }
 
-void GrpcVecEnv::Impl::prepareReset(int i, std::optional<std::uint64_t> seed) {
-  v1::ResetRequest& r = envs[i].reset;
-  r.Clear();
-  std::optional<Target> target;
-  if (!queued_targets.empty()) {
-    target = queued_targets.front();
-    queued_targets.pop_front();
-  } else if (seed) {
-    Rng rng = Rng::derived(*seed, kEpisodeTargetStream);
-    target = sampler.draw(rng);
-  } else if (config.client_targets) {
-    target = sampler.draw(target_rng);
-  }
-  if (target) {
-    r.set_target_mode(v1::TARGET_MODE_EXPLICIT);
-    r.mutable_target()->set_x((*target)[0]);
-    r.mutable_target()->set_y((*target)[1]);
-    r.mutable_target()->set_z(sampler.target_z);
-  } else {
-    r.set_target_mode(mode);
-  }
+// The seed of env i's next episode when the caller gives none: from the config seed, the
+// env index and the episode count only, so a run replays from the config seed whatever
+// the servers, sessions and reconnects were.
+std::uint64_t GrpcVecEnv::Impl::nextEpisodeSeed(int i) {
+  Rng env_seeds = Rng::derived(config.seed, kEpisodeSeedStream);
+  std::uint64_t env_seed = 0;
+  for (int k = 0; k <= i; ++k) env_seed = env_seeds.next();
+  return Rng::derived(env_seed, envs[i].episodes).next();
 }
 
-Flat GrpcVecEnv::Impl::predictedReset(const EnvState& e) const {
-  Flat f = *rest_obs;
-  f[kDesiredGoalOffset + 0] = e.reset.target().x();
-  f[kDesiredGoalOffset + 1] = e.reset.target().y();
-  // The server ignores an explicit z: the target stands at the height the first reset showed.
-  f[kDesiredGoalOffset + 2] = (*rest_obs)[kDesiredGoalOffset + 2];
-  return f;
+void GrpcVecEnv::Impl::prepareReset(int i, std::optional<std::uint64_t> seed) {
+  EnvState& e = envs[i];
+  v1::ResetRequest& r = e.reset;
+  r.Clear();
+  const std::uint64_t derived = nextEpisodeSeed(i);
+  ++e.episodes;
+  if (!queued_targets.empty()) {
+    const Target target = queued_targets.front();
+    queued_targets.pop_front();
+    r.set_target_mode(v1::TARGET_MODE_EXPLICIT);
+    r.mutable_target()->set_x(target[0]);
+    r.mutable_target()->set_y(target[1]);  // z: the server stands it on the table
+    return;
+  }
+  r.set_target_mode(mode);
+  r.set_seed(seed.value_or(derived));
 }
 
 void GrpcVecEnv::Impl::acceptReset(int i, const v1::Observation& o) {
+  envs[i].obs = flatOf(o);
+  envs[i].prefetched = false;
+  startEpisode(i);
+}
+
+void GrpcVecEnv::Impl::startEpisode(int i) {
   EnvState& e = envs[i];
-  e.obs = flatOf(o);
-  if (!rest_obs) rest_obs = e.obs;
   e.tries = 0;
   e.episode_active = true;
   for (int k = 0; k < kGoalSize; ++k) episode_targets[i][k] = e.obs[kDesiredGoalOffset + k];
@@ -324,13 +315,16 @@ void GrpcVecEnv::Impl::clearRequests() {
   }
 }
 
-void GrpcVecEnv::Impl::addItem(int i, bool reset, bool execute) {
+void GrpcVecEnv::Impl::addItem(int i, bool reset, bool execute, bool reset_after) {
   EnvState& e = envs[i];
   auto& link = servers[e.server];
   v1::BatchItem* item = link.request.add_items();
   item->set_session_id(e.session);
   item->set_reset(reset);
   if (reset) *item->mutable_reset_request() = e.reset;
+  item->set_reset_after(reset_after);
+  if (reset_after) *item->mutable_reset_after_request() = e.reset;
+  e.reset_after_sent = reset_after;
   item->set_execute(execute);
   if (execute) {
     auto* ex = item->mutable_execute_request();
@@ -482,20 +476,6 @@ void GrpcVecEnv::Impl::handleFailures(const std::vector<int>& failed,
 
 void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepBatch& out) {
   EnvState& e = envs[i];
-  if (e.pending_reset) {
-    const Flat predicted = e.obs;
-    const Flat actual = flatOf(r.reset_observation());
-    bool same = true;
-    for (int k = 0; k < kObservationSize; ++k) {
-      same &= std::abs(predicted[k] - actual[k]) <= kPredictionTolerance;
-    }
-    if (!same) {
-      ++stats.reset_mismatches;
-      fold_disabled = true;
-      log("a folded reset did not give the predicted observation; folding is off from now on");
-    }
-    e.pending_reset = false;
-  }
   e.obs = flatOf(r.step().observation());
   const double d = r.step().distance();
   const rl::RewardFunction& reward = config.reward;
@@ -510,6 +490,14 @@ void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepB
   out.terminated[i] = terminated;
   out.truncated[i] = truncated;
   out.success[i] = success;
+  out.dropped[i] = 0;
+  if (e.reset_after_sent) {
+    // The server already started the next episode: keep its first observation for reset().
+    e.obs = flatOf(r.reset_observation());
+    e.prefetched = true;
+    e.tries = 0;
+    e.episode_active = true;
+  }
 }
 
 void GrpcVecEnv::Impl::reportDropped(int i, rl::StepBatch& out) {
@@ -524,6 +512,7 @@ void GrpcVecEnv::Impl::reportDropped(int i, rl::StepBatch& out) {
   out.terminated[i] = 0;
   out.truncated[i] = 1;
   out.success[i] = 0;
+  out.dropped[i] = 1;
 }
 
 GrpcVecEnv::GrpcVecEnv(GrpcEnvConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
@@ -558,22 +547,20 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (!mask[i]) continue;
     ++m.stats.resets;
-    m.prepareReset(i, i < static_cast<int>(seeds.size()) ? seeds[i] : std::nullopt);
     EnvState& e = m.envs[i];
+    if (e.prefetched && m.queued_targets.empty()) {
+      e.prefetched = false;
+      e.lost = false;
+      m.startEpisode(i);
+      ++m.stats.folded_resets;
+      continue;
+    }
+    m.prepareReset(i, i < static_cast<int>(seeds.size()) ? seeds[i] : std::nullopt);
     e.episode_active = false;  // the caller abandons it: a server loss now drops nothing
     e.lost = false;
-    if (m.foldable(e)) {
-      e.obs = m.predictedReset(e);
-      e.pending_reset = true;
-      e.tries = 0;
-      e.episode_active = true;
-      for (int k = 0; k < kGoalSize; ++k) m.episode_targets[i][k] = e.obs[kDesiredGoalOffset + k];
-      ++m.stats.folded_resets;
-    } else {
-      e.pending_reset = false;
-      m.addItem(i, true, false);
-      any_sent = true;
-    }
+    e.prefetched = false;
+    m.addItem(i, true, false);
+    any_sent = true;
   }
   if (any_sent) {
     const auto failed = m.callServers();
@@ -606,7 +593,10 @@ void GrpcVecEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& o
       m.normalised[a] = std::clamp(static_cast<double>(actions(a, i)), -1.0, 1.0);
     }
     m.action_space.toJointTargets(m.normalised, m.joint_targets);
-    m.addItem(i, e.pending_reset, true);
+    e.prefetched = false;  // stepped without a reset: the prefetched episode is under way
+    const bool reset_after = m.foldable(e);
+    if (reset_after) m.prepareReset(i, std::nullopt);
+    m.addItem(i, false, true, reset_after);
   }
   ++m.stats.steps;
   const auto failed = m.callServers();
@@ -635,6 +625,7 @@ void GrpcVecEnv::setTargets(std::vector<Target> targets) {
   impl_->queued_targets.assign(targets.begin(), targets.end());
 }
 std::size_t GrpcVecEnv::pendingTargets() const { return impl_->queued_targets.size(); }
+std::optional<BaseExclusion> GrpcVecEnv::baseExclusion() const { return impl_->base_exclusion; }
 std::span<const Target> GrpcVecEnv::episodeTargets() const { return impl_->episode_targets; }
 std::span<const int> GrpcVecEnv::envServers() const { return impl_->env_servers; }
 const ActionSpace& GrpcVecEnv::actionSpace() const { return impl_->action_space; }

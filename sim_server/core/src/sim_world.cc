@@ -268,6 +268,10 @@ struct SimWorld::Impl {
   Eigen::Vector3d chooseTarget(const ResetSpec& spec) {
     const TargetMode mode =
         spec.mode == TargetMode::kDefault ? options.default_target_mode : spec.mode;
+    if (mode != TargetMode::kExplicit && spec.seed) {
+      Rng seeded = Rng::derived(*spec.seed, kResetSeedStream);
+      return drawTarget(mode, *scene, seeded);
+    }
     if (mode != TargetMode::kExplicit) return drawTarget(mode, *scene, rng);
     if (!spec.target) invalid("explicit target mode needs a target");
     const Eigen::Vector3d& t = *spec.target;

@@ -192,6 +192,8 @@ grpc::Status validateReset(const v1::ResetRequest& in, const sim::SceneConfig& s
   }
   out->mode = mode;
   out->target.reset();
+  out->seed.reset();
+  if (in.has_seed()) out->seed = in.seed();
   if (mode == sim::TargetMode::kExplicit) {
     if (!in.has_target()) {
       return invalidArgument(target_name.str() +

@@ -64,6 +64,7 @@ std::string itemField(int i) { return "items[" + std::to_string(i) + "]"; }
 struct BatchWork {
   std::shared_ptr<Session> session;
   sim::ResetSpec reset;
+  sim::ResetSpec reset_after;
   sim::TargetKind kind = sim::TargetKind::kAbsolute;
   grpc::Status status;
 };
@@ -101,6 +102,7 @@ struct SimService::Impl {
     return grpc::Status::OK;
   }
 
+  grpc::Status validateItem(const v1::BatchItem& item, int i, std::string& field, BatchWork& w);
   grpc::Status validateBatch(const v1::BatchStepRequest& req, std::vector<BatchWork>& work);
   void runItem(const v1::BatchItem& item, BatchWork& w, v1::BatchItemResult* result);
 
@@ -228,6 +230,44 @@ grpc::Status SimService::Camera(grpc::ServerContext*, const v1::CameraRequest* r
   });
 }
 
+grpc::Status SimService::Impl::validateItem(const v1::BatchItem& item, int i, std::string& field,
+                                            BatchWork& w) {
+  const auto prefix = [&](const char* sub) -> std::string_view {
+    field.assign("items[").append(std::to_string(i)).append("]");
+    if (*sub) field.append(".").append(sub);
+    return field;
+  };
+  if (item.reset_after() && !item.execute()) {
+    return invalidArgument(itemField(i) +
+                           ".reset_after needs execute; to only reset, set reset instead");
+  }
+  if (!item.reset() && !item.execute()) {
+    return invalidArgument(itemField(i) + " does nothing; set reset and/or execute");
+  }
+  if (item.reset_after() && item.reset()) {
+    return invalidArgument(itemField(i) +
+                           " sets both reset and reset_after; reset_observation can hold only "
+                           "one of them");
+  }
+  if (item.reset()) {
+    if (auto st = validateReset(item.reset_request(), *scene, prefix("reset_request"), &w.reset);
+        !st.ok()) {
+      return st;
+    }
+  }
+  if (item.reset_after()) {
+    if (auto st = validateReset(item.reset_after_request(), *scene, prefix("reset_after_request"),
+                                &w.reset_after);
+        !st.ok()) {
+      return st;
+    }
+  }
+  if (item.execute()) {
+    return validateExecute(item.execute_request(), *model, prefix("execute_request"), &w.kind);
+  }
+  return grpc::Status::OK;
+}
+
 grpc::Status SimService::Impl::validateBatch(const v1::BatchStepRequest& req,
                                              std::vector<BatchWork>& work) {
   const int n = req.items_size();
@@ -243,28 +283,7 @@ grpc::Status SimService::Impl::validateBatch(const v1::BatchStepRequest& req,
   field.reserve(64);
   for (int i = 0; i < n; ++i) {
     const auto& item = req.items(i);
-    const auto prefix = [&](const char* sub) -> std::string_view {
-      field.assign("items[").append(std::to_string(i)).append("]");
-      if (*sub) field.append(".").append(sub);
-      return field;
-    };
-    if (!item.reset() && !item.execute()) {
-      return invalidArgument(itemField(i) + " does nothing; set reset and/or execute");
-    }
-    if (item.reset()) {
-      if (auto st =
-              validateReset(item.reset_request(), *scene, prefix("reset_request"), &work[i].reset);
-          !st.ok()) {
-        return st;
-      }
-    }
-    if (item.execute()) {
-      if (auto st = validateExecute(item.execute_request(), *model, prefix("execute_request"),
-                                    &work[i].kind);
-          !st.ok()) {
-        return st;
-      }
-    }
+    if (auto st = validateItem(item, i, field, work[i]); !st.ok()) return st;
     for (int j = 0; j < i; ++j) {
       if (item.session_id() == req.items(j).session_id()) {
         return invalidArgument(itemField(i) + ".session_id repeats " + itemField(j) +
@@ -289,6 +308,9 @@ void SimService::Impl::runItem(const v1::BatchItem& item, BatchWork& w,
       const auto& t = item.execute_request().joint_targets();
       toProto(world.execute(std::span<const double>(t.data(), t.size()), w.kind),
               result->mutable_step());
+    }
+    if (item.reset_after()) {
+      toProto(world.reset(w.reset_after), result->mutable_reset_observation());
     }
     w.session->touch();
     return grpc::Status::OK;

@@ -20,7 +20,8 @@ struct EnvRequest {
 
 struct TargetedEnv {
   std::unique_ptr<rl::VecGoalEnv> env;
-  SetTargets set_targets;  // explicit targets for the next resets
+  SetTargets set_targets;               // explicit targets for the next resets
+  std::optional<ExclusionCircle> base;  // for the targets picture, when the env knows it
 };
 
 class EnvProvider {
@@ -28,6 +29,7 @@ class EnvProvider {
   virtual ~EnvProvider() = default;
   virtual std::unique_ptr<rl::VecGoalEnv> makeEnv(const ExperimentConfig& c,
                                                   const EnvRequest& r) = 0;
+  // For evaluation: its every reset honours the caller's reset seeds.
   virtual TargetedEnv makeTargetedEnv(const ExperimentConfig& c, const EnvRequest& r) = 0;
   // Where the observation carries the desired goal (for HER relabelling).
   virtual int goalOffsetInObs() const = 0;

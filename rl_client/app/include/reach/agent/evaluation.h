@@ -1,9 +1,11 @@
 #pragma once
-// The final evaluation: N episodes on fixed targets drawn from the evaluation seed (which
-// training never uses), deterministic actions, and the numbers of the paper's results table.
+// The final evaluation: N episodes whose targets the server draws from reset seeds derived
+// from the evaluation seed (which training never uses), deterministic actions, and the
+// numbers of the paper's results table. The spawn rule lives in the server's scene only.
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,12 +16,17 @@ namespace reach::agent {
 
 using TargetXyz = std::array<double, 3>;
 
-// The "whole table" spawn rule: x ~ U(-0.44, 0.48), y ~ U(-0.48, 0.44), z = target_z,
-// redrawn within 0.2 m of the base at (0.017, 0.4).
-std::vector<TargetXyz> drawEvaluationTargets(int n, std::uint64_t seed, double target_z = 1.12);
+// The reset seed of evaluation episode `episode` (0-based): the same episode gets the same
+// target whatever the number of envs or servers.
+std::uint64_t evaluationEpisodeSeed(std::uint64_t eval_seed, int episode);
 
 // Makes env reset its next episodes onto these targets, in env order.
 using SetTargets = std::function<void(std::vector<TargetXyz>)>;
+
+// The circle around the robot base where no target spawns (from the server's Spec).
+struct ExclusionCircle {
+  double x = 0.0, y = 0.0, radius = 0.0;
+};
 
 struct EpisodeOutcome {
   TargetXyz target{};
@@ -27,10 +34,12 @@ struct EpisodeOutcome {
   int steps = 0;
 };
 
-// Runs one episode per target in waves of env.numEnvs(); returns them in target order.
+// Runs `episodes` episodes in waves of env.numEnvs(), episode k reset with
+// evaluationEpisodeSeed(eval_seed, k); returns them in episode order, each with the target
+// its reset observation showed (the first goal coordinates; the rest 0). env must honour
+// the reset seeds on every reset (a GrpcVecEnv without fold_resets).
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
-                                          const SetTargets& set_targets,
-                                          const std::vector<TargetXyz>& targets);
+                                          int episodes, std::uint64_t eval_seed);
 
 struct EvaluationSummary {
   int episodes = 0;

@@ -13,6 +13,11 @@ namespace reach::agent {
 
 using Target = std::array<double, 3>;  // world x, y, z (z is set by the server's table)
 
+// The circle around the robot base where the scene spawns no target (Spec.table).
+struct BaseExclusion {
+  double x = 0.0, y = 0.0, radius = 0.0;
+};
+
 struct ReconnectPolicy {
   std::chrono::milliseconds initial_backoff{50};
   std::chrono::milliseconds max_backoff{1000};
@@ -38,11 +43,13 @@ struct GrpcEnvConfig {
   std::uint64_t seed = 0;
   int deadline_ms = 30000;  // per call
   ReconnectPolicy reconnect;
-  // The env draws every target itself (from the seed, with the rule of target_mode) and
-  // resets with explicit targets. Then a reset needs no answer from the server: it is sent
-  // together with the next execute (one round trip per one-step episode).
-  bool client_targets = false;
-  bool fold_resets = true;  // only has an effect with client_targets
+  // An execute that surely ends its episode (the last try) also resets the session for
+  // the next one (BatchItem.reset_after), so the caller's reset of exactly those envs
+  // needs no call: one round trip per one-step episode. The server draws the target from
+  // the episode seed the env derives from (seed, env index, episode count); the caller's
+  // reset seeds are not used for such a folded reset. false: every reset is a call of its
+  // own and takes the caller's seeds (evaluation on given seeds).
+  bool fold_resets = true;
   // Reconnects, fail-overs and similar events; called on the stepping thread.
   std::function<void(const std::string&)> log;
 };
@@ -51,12 +58,11 @@ struct GrpcEnvStats {
   std::uint64_t round_trips = 0;  // BatchStep calls (one per server per reset/step)
   std::uint64_t steps = 0;
   std::uint64_t resets = 0;         // environment resets requested
-  std::uint64_t folded_resets = 0;  // resets sent with the next execute
+  std::uint64_t folded_resets = 0;  // resets answered from a step's reset_after
   std::uint64_t reconnects = 0;
   std::uint64_t failovers = 0;  // servers given up, their sessions moved
   std::uint64_t sessions_created = 0;
   std::uint64_t dropped_episodes = 0;
-  std::uint64_t reset_mismatches = 0;  // folded reset whose observation was not predicted
 };
 
 }  // namespace reach::agent

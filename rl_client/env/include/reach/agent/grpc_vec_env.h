@@ -6,6 +6,7 @@
 // reported as dropped. gRPC stays behind the pimpl.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -24,9 +25,11 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
 
   rl::EnvSpec spec() const override;
   int numEnvs() const override;
-  // seeds[i], when set, fixes the target of env i's episode: the env draws it from that
-  // seed with the target mode's rule and resets with it as an explicit target, so it does
-  // not depend on the server.
+  // seeds[i], when set, fixes the target of env i's episode: the server draws it from that
+  // seed (ResetRequest.seed) with the target mode's rule, whatever the session's history.
+  // Unset: a seed derived from (config seed, env index, episode count). An env whose
+  // last step already reset it (fold_resets) answers from that step without a call and
+  // without the caller's seed.
   void reset(std::span<const std::uint8_t> mask,
              std::span<const std::optional<std::uint64_t>> seeds,
              rl::GoalObservationBatch& out) override;
@@ -43,6 +46,8 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   // call) until used up; then target_mode again. For evaluation on a fixed set of targets.
   void setTargets(std::vector<Target> targets);
   std::size_t pendingTargets() const;
+  // From the server's Spec; nullopt if it gave none.
+  std::optional<BaseExclusion> baseExclusion() const;
   // The target of each env's current episode.
   std::span<const Target> episodeTargets() const;
   // The server (index into config.servers) each env's session lives on now.

@@ -57,7 +57,13 @@ struct StepResult {
 struct ResetSpec {
   TargetMode mode = TargetMode::kDefault;
   std::optional<Eigen::Vector3d> target;  // required for kExplicit (z ignored: rests on table)
+  // Set: a drawn target comes from Rng::derived(*seed, kResetSeedStream) and the session's
+  // own stream is left untouched, so the target depends on the seed alone.
+  std::optional<std::uint64_t> seed = std::nullopt;
 };
+
+// The stream of Rng::derived that a seeded reset draws its target from.
+inline constexpr std::uint64_t kResetSeedStream = 7;
 
 class SimWorld {
  public:
@@ -68,7 +74,8 @@ class SimWorld {
   SimWorld(const SimWorld&) = delete;
   SimWorld& operator=(const SimWorld&) = delete;
 
-  // Arm to q = 0 at rest; new target (drawn by the session RNG unless explicit).
+  // Arm to q = 0 at rest; new target (drawn by the session RNG, or by the reset seed's, unless
+  // explicit).
   // kInvalidArgument: explicit target missing, non-finite or off the table.
   Observation reset(const ResetSpec& spec);
   // kFailedPrecondition before the first reset; kInvalidArgument for a wrong count or a
