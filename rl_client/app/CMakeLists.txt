@@ -12,6 +12,7 @@ add_library(reach_agent_app STATIC
   src/experiment_config.cc
   src/pictures.cc
   src/progress.cc
+  src/report.cc
   src/trainer.cc
   src/training_metrics.cc)
 target_include_directories(reach_agent_app PUBLIC include)

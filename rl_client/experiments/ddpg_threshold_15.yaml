@@ -27,3 +27,6 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 2000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "custom DDPG: good at 15 and 10 cm, almost nothing learned at 5 cm"

@@ -44,3 +44,8 @@ evaluation:
   thresholds: [0.20, 0.15, 0.10, 0.07, 0.05, 0.03, 0.02, 0.01]
 checkpoint_every: 6000
 metrics_every: 100
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "the paper's best row (SAC | joints 1-6 | sparse | HER yes | 18000 episodes); this config is tuned for speed"
+  avg_distance: 0.021
+  success: {0.10: 0.998, 0.07: 0.978, 0.05: 0.932, 0.03: 0.816}

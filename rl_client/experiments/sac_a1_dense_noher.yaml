@@ -31,3 +31,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3 | dense | HER no | 5000 episodes"
+  avg_distance: 0.070
+  success: {0.20: 0.986, 0.15: 0.936, 0.10: 0.758, 0.05: 0.454}

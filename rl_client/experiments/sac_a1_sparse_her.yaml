@@ -32,3 +32,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3 | sparse | HER yes | 5000 episodes"
+  avg_distance: 0.109
+  success: {0.20: 0.866, 0.15: 0.788, 0.10: 0.612, 0.05: 0.342}

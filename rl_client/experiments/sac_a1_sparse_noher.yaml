@@ -31,3 +31,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3 | sparse | HER no | 5000 episodes"
+  avg_distance: 0.054
+  success: {0.20: 0.988, 0.15: 0.940, 0.10: 0.868, 0.05: 0.646}

@@ -32,3 +32,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3,5 | dense | HER yes | 4500 episodes"
+  avg_distance: 0.086
+  success: {0.20: 1.000, 0.15: 0.992, 0.10: 0.840, 0.05: 0.688}

@@ -31,3 +31,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3,5 | dense | HER no | 4000 episodes"
+  avg_distance: 0.047
+  success: {0.20: 1.000, 0.15: 0.984, 0.10: 0.948, 0.05: 0.760}

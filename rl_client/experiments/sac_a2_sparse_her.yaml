@@ -32,3 +32,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3,5 | sparse | HER yes | 4500 episodes"
+  avg_distance: 0.042
+  success: {0.10: 0.924, 0.07: 0.864, 0.05: 0.742, 0.03: 0.376}

@@ -31,3 +31,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-3,5 | sparse | HER no | 4000 episodes"
+  avg_distance: 0.029
+  success: {0.10: 0.966, 0.07: 0.932, 0.05: 0.866, 0.03: 0.600}

@@ -32,3 +32,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "SAC | joints 1-6 | sparse | HER yes | 18000 episodes"
+  avg_distance: 0.021
+  success: {0.10: 0.998, 0.07: 0.978, 0.05: 0.932, 0.03: 0.816}

@@ -35,3 +35,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "TD3 | joints 1-3 | dense | HER yes | 10000 episodes"
+  avg_distance: 0.052
+  success: {0.20: 0.998, 0.15: 0.985, 0.10: 0.890, 0.05: 0.658}

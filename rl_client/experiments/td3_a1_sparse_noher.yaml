@@ -34,3 +34,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "TD3 | joints 1-3 | sparse | HER no | 10000 episodes"
+  avg_distance: 0.074
+  success: {0.20: 0.981, 0.15: 0.907, 0.10: 0.799, 0.05: 0.381}

@@ -35,3 +35,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "TD3 | joints 1-3,5 | dense | HER yes | 30000 episodes"
+  avg_distance: 0.024
+  success: {0.10: 0.982, 0.07: 0.958, 0.05: 0.924, 0.03: 0.766}

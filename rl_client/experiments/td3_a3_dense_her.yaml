@@ -37,3 +37,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 1000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "TD3 | joints 1-6 | dense | HER yes | 60000 episodes"
+  avg_distance: 0.046
+  success: {0.10: 0.866, 0.07: 0.806, 0.05: 0.744, 0.03: 0.534}

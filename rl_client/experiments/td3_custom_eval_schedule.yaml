@@ -32,3 +32,8 @@ evaluation:
   episodes: 500
   seed: 987654321
 checkpoint_every: 5000
+# The paper's published result, for `reach-agent report` (threshold in m: success rate).
+paper:
+  note: "custom TD3 with evaluation-based threshold scheduling | joints 1-3 | dense | HER no | 25000 steps"
+  avg_distance: 0.057
+  success: {0.20: 0.994, 0.15: 0.979, 0.10: 0.886, 0.05: 0.498}

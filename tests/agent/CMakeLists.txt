@@ -17,6 +17,7 @@ if(TARGET reach_agent_app)
   add_executable(agent_app_test
     app_config_test.cc
     app_learning_test.cc
+    app_report_reproduction_test.cc
     app_report_test.cc
     app_toy_provider.cc
     app_training_test.cc)

@@ -53,7 +53,8 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   rep.json_path = (d / "eval.json").string();
   rep.markdown_path = (d / "eval.md").string();
   rep.targets_picture = (d / "eval_targets.png").string();
-  writeFileAtomically(rep.json_path, evaluationJson(labels, rep.summary, seed, outcomes));
+  writeFileAtomically(rep.json_path,
+                      evaluationJson(labels, rep.summary, seed, outcomes, o.training_wall_time_s));
   writeFileAtomically(rep.markdown_path, rep.markdown);
   const std::string title = c.name + ": " + labels.algorithm + " joints " + labels.joints + ", " +
                             std::to_string(episodes) + " evaluation targets";

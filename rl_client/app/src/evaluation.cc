@@ -139,7 +139,8 @@ std::string markdownTable(const RunLabels& labels, const EvaluationSummary& s) {
 }
 
 std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
-                           std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes) {
+                           std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes,
+                           std::optional<double> training_wall_time_s) {
   nlohmann::json j;
   j["algorithm"] = labels.algorithm;
   j["joints"] = labels.joints;
@@ -147,6 +148,7 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["her"] = labels.her;
   j["training_episodes"] = labels.episodes;
   j["final_threshold"] = labels.final_threshold;
+  if (training_wall_time_s) j["training_wall_time_s"] = *training_wall_time_s;
   j["evaluation_seed"] = eval_seed;
   j["episodes"] = s.episodes;
   j["mean_distance"] = s.mean_distance;

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -202,6 +203,44 @@ void parseEvaluation(Section s, EvaluationSettings& e) {
   s.rejectUnknown();
 }
 
+// A threshold the paper reports must be one the evaluation measures, or the report could not
+// compare it.
+bool evaluated(const EvaluationSettings& e, double threshold) {
+  for (double t : e.thresholds) {
+    if (std::abs(t - threshold) < 1e-9) return true;
+  }
+  return false;
+}
+
+PaperResult parsePaper(Section s, const EvaluationSettings& e) {
+  PaperResult p;
+  s.get("note", p.note);
+  if (s.has("avg_distance")) {
+    double d = 0;
+    s.get<double>("avg_distance", d, nonneg, ">= 0 (m)");
+    p.avg_distance = d;
+  }
+  if (YAML::Node rates = s.raw("success")) {
+    if (!rates.IsMap()) fail(s.pathTo("success"), "expected a mapping threshold: success rate");
+    for (const auto& kv : rates) {
+      double threshold = 0, rate = 0;
+      try {
+        threshold = kv.first.as<double>();
+        rate = kv.second.as<double>();
+      } catch (const YAML::Exception&) {
+        fail(s.pathTo("success"), "bad entry '" + YAML::Dump(kv.first) + "'");
+      }
+      const std::string key = s.pathTo("success") + "." + kv.first.as<std::string>();
+      if (!(threshold > 0.0)) fail(key, "thresholds must be positive distances in m");
+      if (!evaluated(e, threshold)) fail(key, "not one of evaluation.thresholds");
+      if (!(rate >= 0.0 && rate <= 1.0)) fail(key, "success rates must be in [0, 1]");
+      p.success[threshold] = rate;
+    }
+  }
+  s.rejectUnknown();
+  return p;
+}
+
 Algorithm parseAlgorithm(Section& s) {
   std::string name = "sac";
   s.get<std::string>(
@@ -268,6 +307,8 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
   root.get<double>(
       "sim_timeout_s", c.sim_timeout_s, [](const double& v) { return v >= 0.0 && v <= 30.0; },
       "in 0..30");
+  if (YAML::Node paper = root.raw("paper"))
+    c.paper = parsePaper(Section(paper, "paper"), c.evaluation);
   root.rejectUnknown();
   return c;
 }

@@ -14,7 +14,9 @@
 #include "reach/agent/checkpoint_evaluation.h"
 #include "reach/agent/experiment_config.h"
 #include "reach/agent/reach_env_provider.h"
+#include "reach/agent/report.h"
 #include "reach/agent/trainer.h"
+#include "reach/common/atomic_file.h"
 #include "reach/common/child_process.h"
 #include "reach/rl/binary_io.h"
 
@@ -127,6 +129,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   EvalOptions e;
   e.out_dir = (std::filesystem::path(out) / "eval").string();
   e.metrics_csv = r.metrics_csv;
+  e.training_wall_time_s = r.wall_time_s;
   e.seed = std::nullopt;
   printReport(evaluateAgent(*r.agent, config, r.agent_space, r.episodes, envs, e));
   return 0;
@@ -142,6 +145,17 @@ int runEval(const std::string& checkpoint, std::optional<int> episodes, const Co
   e.seed = c.seed;
   printReport(evaluateCheckpoint(checkpoint, envs, e));
   return 0;
+}
+
+// Exit 1 when not one finished run was found (the runs left out are listed either way).
+int runReport(const std::string& runs, std::string out) {
+  using namespace reach::agent;
+  if (out.empty()) out = (std::filesystem::path(runs) / "report.md").string();
+  const ReproductionReport r = collectRuns(runs);
+  const std::string md = reproductionMarkdown(r);
+  reach::writeFileAtomically(out, md);
+  std::printf("%s\nreport: %s\n", md.c_str(), out.c_str());
+  return r.experiments.empty() ? 1 : 0;
 }
 
 }  // namespace
@@ -180,12 +194,21 @@ int main(int argc, char** argv) {
                    "BatchStep threads of the local reach-server")
       ->check(CLI::Range(1, 256));
   eval->add_option("--out", common.out, "report directory (default <run>/eval)");
+
+  std::string report_runs, report_out;
+  auto* report = app.add_subcommand(
+      "report", "the paper's results table from finished runs (RUNS/<experiment>/seed<N>/)");
+  report->add_option("--runs", report_runs, "directory of experiment run directories")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  report->add_option("--out", report_out, "Markdown file (default RUNS/report.md)");
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   try {
     if (*train) return runTrain(targs, common);
+    if (*report) return runReport(report_runs, report_out);
     return runEval(checkpoint, eval_episodes, common);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-agent: %s\n", e.what());

@@ -14,10 +14,11 @@
 namespace reach::agent {
 
 struct EvalOptions {
-  std::string out_dir;                // where the report files go
-  std::optional<int> episodes;        // default: the config's evaluation.episodes
-  std::optional<std::uint64_t> seed;  // default: the config's evaluation.seed
-  std::string metrics_csv;            // learning curves from it, if it exists
+  std::string out_dir;                         // where the report files go
+  std::optional<int> episodes;                 // default: the config's evaluation.episodes
+  std::optional<std::uint64_t> seed;           // default: the config's evaluation.seed
+  std::string metrics_csv;                     // learning curves from it, if it exists
+  std::optional<double> training_wall_time_s;  // recorded in eval.json when known
 };
 
 struct EvalReport {

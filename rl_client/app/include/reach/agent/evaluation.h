@@ -64,7 +64,9 @@ std::string jointsLabel(const std::string& action_space);
 
 // | algo | joints | reward | HER | avg d | 20cm | 15cm | ... | episodes |, header and one row.
 std::string markdownTable(const RunLabels& labels, const EvaluationSummary& s);
+// training_wall_time_s: recorded when known (not when a checkpoint is evaluated later).
 std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
-                           std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes);
+                           std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes,
+                           std::optional<double> training_wall_time_s = std::nullopt);
 
 }  // namespace reach::agent

@@ -2,6 +2,7 @@
 // One training experiment as read from a YAML file (rl_client/experiments/*.yaml). Plain data:
 // the YAML parsing lives in experiment_config.cc so yaml-cpp stays out of every other file.
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -66,6 +67,15 @@ struct EvaluationSettings {
   std::vector<double> thresholds = {0.20, 0.15, 0.10, 0.07, 0.05, 0.03, 0.02, 0.01};
 };
 
+// The paper's published result for this experiment (the YAML's optional `paper:` block), so
+// that `reach-agent report` can set a reproduction beside it. Every field may be absent: some
+// of the paper's results are only described in words.
+struct PaperResult {
+  std::optional<double> avg_distance;  // m
+  std::map<double, double> success;    // threshold (m) -> success rate
+  std::string note;
+};
+
 struct ExperimentConfig {
   std::string name = "experiment";
   Algorithm algorithm = Algorithm::kSac;
@@ -85,6 +95,7 @@ struct ExperimentConfig {
   // until the arm settles, so the rate sets the server's episodes per second.
   double physics_rate_hz = 0.0;
   double sim_timeout_s = 0.0;
+  std::optional<PaperResult> paper;
 
   std::int64_t totalEpisodes() const;
 };
