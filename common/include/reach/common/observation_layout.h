@@ -13,7 +13,6 @@ inline constexpr int kJointOffset = 6;
 inline constexpr int kGoalSize = 3;
 
 inline constexpr std::array<std::string_view, kObservationSize> kObservationLayout = {
-    "ee_x", "ee_y", "ee_z", "target_x", "target_y", "target_z",
-    "q1",   "q2",   "q3",   "q4",       "q5",       "q6"};
+    "ee_x", "ee_y", "ee_z", "target_x", "target_y", "target_z", "q1", "q2", "q3", "q4", "q5", "q6"};
 
 }  // namespace reach
