@@ -41,7 +41,9 @@ TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {
   EXPECT_EQ(c.totalEpisodes(), 18000);
   EXPECT_EQ(c.her.strategy, "future");
   EXPECT_EQ(c.her.k, 4);
-  EXPECT_EQ(c.curriculum.type, CurriculumType::kConsecutive);
+  // Threshold scheduling on noise-free evaluations: the consecutive-success schedule stalled
+  // at 2-3 cm in the tuning runs.
+  EXPECT_EQ(c.curriculum.type, CurriculumType::kEvaluation);
 }
 
 TEST(ExperimentConfig, ReadsEverySection) {
