@@ -7,9 +7,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 shift || true
 
-"$root/scripts/install-deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j2 --target reach-server reach-demo
+"$root/scripts/setup.sh" "$build" reach-server reach-demo
 
 fifo="$(mktemp -u)"
 mkfifo "$fifo"

@@ -40,9 +40,7 @@ while [ $# -gt 0 ]; do
 done
 case "$jobs" in '' | *[!0-9]* | 0) echo "reproduce: --jobs needs a positive number" >&2; exit 2 ;; esac
 
-"$root/scripts/install-deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j2 --target reach-server reach-agent
+"$root/scripts/setup.sh" "$build" reach-server reach-agent
 agent="$build/bin/reach-agent"
 runs="$root/runs/reproduce"
 mkdir -p "$runs"

@@ -7,9 +7,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 jobs="${REACH_JOBS:-$(nproc)}"
 
-"$root/scripts/install-deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DREACH_WERROR=ON
-cmake --build "$build" -j "$jobs"
+REACH_CMAKE_ARGS="-DREACH_WERROR=ON" REACH_JOBS="$jobs" "$root/scripts/setup.sh" "$build"
 # Integration tests start their own servers on free ports; run them one at a time so that
 # timing-sensitive checks are not starved on a 2-core machine.
 ctest --test-dir "$build" --output-on-failure --timeout 600

@@ -9,9 +9,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 shift || true
 
-"$root/scripts/install-deps.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j2 --target reach-server reach-agent
+"$root/scripts/setup.sh" "$build" reach-server reach-agent
 
 out="$root/runs/default"
 "$build/bin/reach-agent" train --config "$root/rl_client/experiments/default.yaml" --out "$out" "$@"

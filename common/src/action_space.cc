@@ -17,6 +17,12 @@ std::vector<int> ActionSpace::activeJoints() const {
   return active;
 }
 
+int ActionSpace::activeDims() const {
+  int n = 0;
+  for (int j = 0; j < kArmJoints; ++j) n += high[j] > low[j];
+  return n;
+}
+
 void ActionSpace::toJointTargets(std::span<const double> normalised,
                                  std::span<double> targets) const {
   if (targets.size() != kArmJoints) throw std::invalid_argument("toJointTargets: need 6 targets");

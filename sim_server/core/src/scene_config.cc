@@ -281,6 +281,13 @@ void crossCheck(const Reader& r, const SceneConfig& c) {
 
 }  // namespace
 
+TargetArea targetArea(const SceneConfig& scene) {
+  const TableConfig& t = scene.table;
+  const double r = scene.cylinder.radius;
+  return {t.centre.x() - 0.5 * t.size.x() + r, t.centre.x() + 0.5 * t.size.x() - r,
+          t.centre.y() - 0.5 * t.size.y() + r, t.centre.y() + 0.5 * t.size.y() - r};
+}
+
 std::shared_ptr<const SceneConfig> loadSceneConfig(const std::string& yaml_path) {
   const Reader r(yaml_path);
   YAML::Node root;

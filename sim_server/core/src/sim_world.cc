@@ -277,7 +277,7 @@ struct SimWorld::Impl {
     const Eigen::Vector3d& t = *spec.target;
     if (!std::isfinite(t.x()) || !std::isfinite(t.y()))
       invalid("explicit target x and y must be finite");
-    if (!onTableTop(*scene, t.x(), t.y()))
+    if (!targetArea(*scene).contains(t.x(), t.y()))
       invalid("explicit target (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
               ") is not on the table top");
     return {t.x(), t.y(), scene->table.surfaceZ() + 0.5 * scene->cylinder.length};

@@ -57,11 +57,4 @@ Eigen::Vector3d drawTarget(TargetMode mode, const SceneConfig& scene, Rng& rng) 
   }
 }
 
-bool onTableTop(const SceneConfig& scene, double x, double y) {
-  const TableConfig& t = scene.table;
-  const double m = scene.cylinder.radius;
-  return std::abs(x - t.centre.x()) + m <= 0.5 * t.size.x() &&
-         std::abs(y - t.centre.y()) + m <= 0.5 * t.size.y();
-}
-
 }  // namespace reach::sim

@@ -11,7 +11,4 @@ namespace reach::sim {
 // mode is kWholeTable, kHalfTable or kFixed; z is the resting height spawn.target_z.
 Eigen::Vector3d drawTarget(TargetMode mode, const SceneConfig& scene, Rng& rng);
 
-// True when a cylinder centred at (x, y) stands fully on the table top.
-bool onTableTop(const SceneConfig& scene, double x, double y);
-
 }  // namespace reach::sim

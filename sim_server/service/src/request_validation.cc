@@ -92,17 +92,13 @@ grpc::Status checkTimeout(double timeout, const sim::PhysicsConfig& p) {
 }
 
 grpc::Status checkOnTable(const v1::Vec3& target, const sim::SceneConfig& scene, const Name& name) {
-  // The whole cylinder must stand on the table top.
-  const auto& t = scene.table;
-  const double r = scene.cylinder.radius;
-  const double x_lo = t.centre.x() - 0.5 * t.size.x() + r,
-               x_hi = t.centre.x() + 0.5 * t.size.x() - r;
-  const double y_lo = t.centre.y() - 0.5 * t.size.y() + r,
-               y_hi = t.centre.y() + 0.5 * t.size.y() - r;
-  if (target.x() < x_lo || target.x() > x_hi || target.y() < y_lo || target.y() > y_hi) {
+  // The core's rule, checked here too so that a batch is rejected before any item runs.
+  const sim::TargetArea area = sim::targetArea(scene);
+  if (!area.contains(target.x(), target.y())) {
     return invalidArgument(name.str() + " (" + num(target.x()) + ", " + num(target.y()) +
-                           ") is off the table; x must lie in [" + num(x_lo) + ", " + num(x_hi) +
-                           "] and y in [" + num(y_lo) + ", " + num(y_hi) + "]");
+                           ") is off the table; x must lie in [" + num(area.x_min) + ", " +
+                           num(area.x_max) + "] and y in [" + num(area.y_min) + ", " +
+                           num(area.y_max) + "]");
   }
   return grpc::Status::OK;
 }

@@ -20,7 +20,7 @@ struct ActionSpace {
 
   // Joints with low < high; the others are held at low.
   std::vector<int> activeJoints() const;
-  int activeDims() const { return static_cast<int>(activeJoints().size()); }
+  int activeDims() const;  // activeJoints().size(), without allocating (called per step)
   // a[i] in [-1, 1] for each active joint, in order -> six joint targets.
   void toJointTargets(std::span<const double> normalised, std::span<double> targets) const;
   // Inverse of toJointTargets on the active joints (values outside the bounds are clamped).

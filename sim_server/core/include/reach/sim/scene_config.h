@@ -69,6 +69,16 @@ struct SceneConfig {
   int max_camera_width = 1024, max_camera_height = 1024;
 };
 
+// Where a target cylinder's centre may stand with the whole cylinder on the table top; the
+// one rule for explicit targets (the core enforces it, the service reports it).
+struct TargetArea {
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
+  bool contains(double x, double y) const {
+    return x >= x_min && x <= x_max && y >= y_min && y <= y_max;
+  }
+};
+TargetArea targetArea(const SceneConfig& scene);
+
 // Throws std::runtime_error naming the file and the offending key.
 std::shared_ptr<const SceneConfig> loadSceneConfig(const std::string& yaml_path);
 
