@@ -1,6 +1,7 @@
 # reach_rl: networks, replay/HER, TD3/DDPG/SAC, curricula. No gRPC: environments come in
 # through the VecGoalEnv interface.
 add_library(reach_rl STATIC
+  src/async_step.cc
   src/binary_io.cc
   src/critic_ensemble.cc
   src/curriculum.cc
@@ -17,6 +18,6 @@ add_library(reach_rl STATIC
   src/td3.cc
   src/toy_env.cc)
 target_include_directories(reach_rl PUBLIC include)
-target_link_libraries(reach_rl PUBLIC reach_common Eigen3::Eigen)
+target_link_libraries(reach_rl PUBLIC reach_common Eigen3::Eigen Threads::Threads)
 # One thread everywhere: the trainer runs one process per core.
 target_compile_definitions(reach_rl PUBLIC EIGEN_DONT_PARALLELIZE)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "forwarding_vec_env.h"
 #include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
@@ -104,6 +105,53 @@ TEST(Determinism, SameSeedGivesIdenticalParameters) {
     other->learn(*env, 400);
     EXPECT_NE(p[0], other->parameterVector());
   }
+}
+
+// Training while the env steps must not make a run depend on thread timing, and must still
+// learn (the round sees the replay one vector step old).
+TEST(OverlappedCollection, IsDeterministicAndStillLearns) {
+  ToyArmConfig env_cfg;
+  env_cfg.reward = {RewardType::kDense, 0.1};
+  Vec<double> p[2];
+  double success[2] = {0, 0};
+  for (int run = 0; run < 2; ++run) {
+    auto env = makeEnv(env_cfg, 4, 7);
+    auto eval_env = makeEnv(env_cfg, 8, 1000);
+    auto c = toyConfig(env_cfg);
+    c.overlap_collection = true;
+    c.gradient_steps = 4;  // one update per env step, as the sequential test
+    auto agent = makeAgent(Algo::kSac, c);
+    agent->learn(*env, 6000);
+    p[run] = agent->parameterVector();
+    success[run] = agent->evaluate(*eval_env, 200).success_rate;
+  }
+  EXPECT_EQ(p[0], p[1]);
+  EXPECT_EQ(success[0], success[1]);
+  EXPECT_GE(success[0], 0.75);
+}
+
+// A VecGoalEnv whose step throws after a few calls, as a lost server does past its retries.
+class FailingVecEnv final : public ForwardingVecEnv {
+ public:
+  using ForwardingVecEnv::ForwardingVecEnv;
+  void step(const ConstMatRef<Real>& actions, StepBatch& out) override {
+    if (++steps_ > 20) throw std::runtime_error("server gone");
+    ForwardingVecEnv::step(actions, out);
+  }
+
+ private:
+  int steps_ = 0;
+};
+
+TEST(OverlappedCollection, StepErrorsReachTheCaller) {
+  ToyArmConfig env_cfg;
+  FailingVecEnv env(makeEnv(env_cfg, 2, 3));
+  auto c = toyConfig(env_cfg);
+  c.overlap_collection = true;
+  c.learning_starts = 10;
+  auto agent = makeAgent(Algo::kTd3, c);
+  EXPECT_THROW(agent->learn(env, 1000), std::runtime_error);
+  EXPECT_EQ(agent->envSteps(), 40);
 }
 
 TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {

@@ -2,6 +2,7 @@
 // the replay buffer nor the episode callbacks.
 #include <gtest/gtest.h>
 
+#include "forwarding_vec_env.h"
 #include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
 
@@ -9,29 +10,19 @@ namespace reach::rl {
 namespace {
 
 // Marks env 0's step as dropped every third vector step.
-class DroppingEnv final : public VecGoalEnv {
+class DroppingEnv final : public ForwardingVecEnv {
  public:
-  explicit DroppingEnv(std::unique_ptr<SerialVecEnv> inner) : inner_(std::move(inner)) {}
-  EnvSpec spec() const override { return inner_->spec(); }
-  int numEnvs() const override { return inner_->numEnvs(); }
-  void reset(std::span<const std::uint8_t> mask,
-             std::span<const std::optional<std::uint64_t>> seeds,
-             GoalObservationBatch& out) override {
-    inner_->reset(mask, seeds, out);
-  }
+  using ForwardingVecEnv::ForwardingVecEnv;
   void step(const ConstMatRef<Real>& actions, StepBatch& out) override {
-    inner_->step(actions, out);
+    ForwardingVecEnv::step(actions, out);
     if (++steps_ % 3 == 0) {
       out.dropped[0] = 1;
       ++dropped_;
     }
   }
-  void setRewardFunction(const RewardFunction& r) override { inner_->setRewardFunction(r); }
-  const RewardFunction& rewardFunction() const override { return inner_->rewardFunction(); }
   int dropped() const { return dropped_; }
 
  private:
-  std::unique_ptr<SerialVecEnv> inner_;
   int steps_ = 0, dropped_ = 0;
 };
 

@@ -31,6 +31,7 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.learning_starts = hp.learning_starts;
   a.train_freq = hp.train_freq;
   a.gradient_steps = hp.gradient_steps;
+  a.overlap_collection = hp.overlap_collection;
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

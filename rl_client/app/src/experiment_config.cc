@@ -98,6 +98,7 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
   s.get<int>(
       "gradient_steps", hp.gradient_steps, [](const int& v) { return v >= 0; }, ">= 0");
   s.get<bool>("normalize", hp.normalize);
+  s.get<bool>("overlap_collection", hp.overlap_collection);
   s.get<double>("exploration_noise", hp.exploration_noise, nonneg, ">= 0");
   s.get<double>("policy_noise", hp.policy_noise, nonneg, ">= 0");
   s.get<double>("noise_clip", hp.noise_clip, nonneg, ">= 0");

@@ -1,7 +1,10 @@
 #include "reach/rl/off_policy.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
+
+#include "reach/rl/async_step.h"
 
 namespace reach::rl {
 namespace {
@@ -120,6 +123,10 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
   for (auto& s : seeds) s = rng_.next();
   env.reset(mask, seeds, obs);
   MatR actions(config_.action_dim, n);
+  // Overlapped, the training round of a vector step runs while the env simulates it, on the
+  // replay as it was before the step: same arithmetic whatever the timing, so still seeded.
+  std::optional<AsyncStepper> stepper;
+  if (config_.overlap_collection) stepper.emplace(env);
   const std::int64_t target = env_steps_ + total_env_steps;
   for (std::int64_t vec_step = 1; env_steps_ < target; ++vec_step) {
     if (env_steps_ < config_.learning_starts) {
@@ -127,7 +134,15 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     } else {
       act(obs, false, actions);
     }
-    env.step(actions, step);
+    const bool train_now =
+        env_steps_ + n > config_.learning_starts && vec_step % config_.train_freq == 0;
+    if (stepper) {
+      stepper->start(actions, step);
+      if (train_now) train(config_.gradient_steps);
+      stepper->wait();
+    } else {
+      env.step(actions, step);
+    }
     bool any_done = false;
     for (int i = 0; i < n; ++i) {
       if (step.dropped[i]) {  // lost in flight: nothing of it is stored or reported
@@ -159,9 +174,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     obs.desired_goal = step.obs.desired_goal;
     if (any_done) env.reset(mask, seeds, obs);
     env_steps_ += n;
-    if (env_steps_ > config_.learning_starts && vec_step % config_.train_freq == 0) {
-      train(config_.gradient_steps);
-    }
+    if (!stepper && train_now) train(config_.gradient_steps);
     if (callback && !callback->onStep(*this)) break;
   }
 }

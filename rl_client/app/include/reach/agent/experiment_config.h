@@ -20,8 +20,9 @@ struct Hyperparameters {
   double tau = 0.005;
   std::vector<int> hidden = {256, 256};
   std::int64_t learning_starts = 1000;
-  int train_freq = 1;       // vector steps between training rounds
-  int gradient_steps = 16;  // updates per round
+  int train_freq = 1;              // vector steps between training rounds
+  int gradient_steps = 16;         // updates per round
+  bool overlap_collection = true;  // train while the server simulates the step
   bool normalize = true;
   // TD3 / DDPG
   double exploration_noise = 0.1;

@@ -31,6 +31,9 @@ struct OffPolicyConfig {
   std::int64_t learning_starts = 100;  // env steps of uniform random actions before training
   int train_freq = 1;                  // vector steps between training rounds
   int gradient_steps = 1;              // updates per round
+  // Train while the env steps (one thread more); the round then sees the replay without the
+  // step in flight. Off: train after each step, on the replay including it.
+  bool overlap_collection = false;
   bool normalize = true;
   double obs_clip = 5.0;
   int max_act_batch = 256;  // columns per policy evaluation when acting
