@@ -9,15 +9,17 @@ num_envs: 16
 max_tries: 1
 seed: 1
 hyperparameters:
+  # Reach's recipe: five updates per episode of batch 64 on 128x128 networks (the
+  # paper's: lr 1e-3, buffer 2000, batch 100, 256x256 networks).
   lr: 1.0e-3
-  buffer_size: 2000
-  batch_size: 100
+  buffer_size: 20000
+  batch_size: 64
   gamma: 0.98
-  tau: 0.005
-  hidden: [256, 256]
-  learning_starts: 500
+  tau: 0.01
+  hidden: [128, 128]
+  learning_starts: 1000
   train_freq: 1
-  gradient_steps: 8
+  gradient_steps: 80  # five updates per episode (16 envs per vector step)
   exploration_noise: 0.1
   policy_noise: 0.2
   noise_clip: 0.5
@@ -26,10 +28,14 @@ her:
   strategy: future
   k: 4
 curriculum:
-  type: consecutive
+  # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 500
+  # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm.
+  type: evaluation
   start: 0.20
-  count: 15
-  steps: {large: 0.02, small: 0.01, switch_at: 0.11}
+  every_steps: 500
+  episodes: 40
+  success_rate: 0.75
+  step: {large: 0.02, small: 0.01, switch_at: 0.11}
   floor: 0.02
 evaluation:
   episodes: 500

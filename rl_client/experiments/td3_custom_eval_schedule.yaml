@@ -10,12 +10,17 @@ episodes: 25000
 num_envs: 16
 seed: 1
 hyperparameters:
+  # Reach's recipe: five updates per episode of batch 64 on 128x128 networks (the
+  # paper's: lr 1e-3, buffer 2000, batch 100, 256x256 networks).
   lr: 1.0e-3
-  buffer_size: 2000
-  batch_size: 100
-  hidden: [256, 256]
-  learning_starts: 500
-  gradient_steps: 8
+  buffer_size: 20000
+  batch_size: 64
+  gamma: 0.98
+  tau: 0.01
+  hidden: [128, 128]
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 80  # five updates per episode (16 envs per vector step)
   policy_noise: 0.2
   noise_clip: 0.5
 her:

@@ -11,9 +11,11 @@ robot:
 table:
   # Top box; covers the spawn region x in [-0.44, 0.48], y in [-0.48, 0.44] with >= 0.15 margin.
   # Surface z = 1.0625 (the cylinder's centre then rests at 1.12). The arm base and link 1
-  # stand in its cut-out: they do not collide with it.
-  centre: [0.02, -0.02, 1.0375]
-  size: [1.3, 1.3, 0.05]
+  # stand in its cut-out: they do not collide with it. Solid 0.5 m deep: a link that moves
+  # 0.17 m in one physics step (20 rad/s at 120 Hz) went through a 5 cm top and ended under
+  # it in 11 % of random episodes.
+  centre: [0.02, -0.02, 0.8125]
+  size: [1.3, 1.3, 0.5]
   rgba: [0.55, 0.40, 0.25, 1.0]
 
 cylinder:

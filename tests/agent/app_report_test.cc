@@ -163,7 +163,11 @@ TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
   Rng rng(11);
   for (int k = 0; k < 200; ++k) {
     const TargetXyz t{rng.uniform(-0.4, 0.45), rng.uniform(-0.45, 0.4), 1.12};
-    outcomes.push_back({t, 0.002 + 0.1 * std::fabs(t[0]), 1});
+    EpisodeOutcome o;
+    o.target = t;
+    o.distance = 0.002 + 0.1 * std::fabs(t[0]);
+    o.steps = 1;
+    outcomes.push_back(o);
   }
   const std::string targets = (d / "targets.png").string();
   writeTargetsPicture(targets, outcomes, "test");

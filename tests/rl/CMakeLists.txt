@@ -7,7 +7,8 @@ add_executable(rl_test
   algorithm_test.cc
   curriculum_test.cc
   critic_ensemble_test.cc
-  dropped_episode_test.cc)
+  dropped_episode_test.cc
+  training_options_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
 gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)
 # Again on the portable kernels: by default the float networks take the AVX2 path where the

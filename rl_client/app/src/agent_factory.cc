@@ -32,6 +32,8 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.train_freq = hp.train_freq;
   a.gradient_steps = hp.gradient_steps;
   a.overlap_collection = hp.overlap_collection;
+  a.bc_weight = hp.bc_weight;
+  a.bc_success_filter = hp.bc_filter == "success";
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

@@ -1,5 +1,7 @@
 #include "reach/agent/curriculum_callback.h"
 
+#include <algorithm>
+
 namespace reach::agent {
 
 void applyThreshold(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env, rl::VecGoalEnv* eval_env,
@@ -32,6 +34,12 @@ void CurriculumCallback::setProgress(ProgressDisplay* progress, std::int64_t tot
   progress_ = progress;
   total_episodes_ = total_episodes;
   stages_ = stages;
+}
+
+void CurriculumCallback::setLearningRateSchedule(double final_fraction,
+                                                 std::int64_t stage_episodes) {
+  lr_final_fraction_ = final_fraction;
+  lr_stage_episodes_ = stage_episodes;
 }
 
 ProgressInfo CurriculumCallback::progressInfo() const {
@@ -69,6 +77,11 @@ bool CurriculumCallback::onStep(rl::OffPolicyAgent& agent) {
       applyThreshold(agent, env_, eval_env_, curriculum_.threshold());
       ++changes_;
     }
+  }
+  if (lr_final_fraction_ != 1.0 && lr_stage_episodes_ > 0) {
+    const double done =
+        std::min(1.0, static_cast<double>(counters_.stage_episodes) / lr_stage_episodes_);
+    agent.setLearningRateScale(1.0 - (1.0 - lr_final_fraction_) * done);
   }
   if (progress_) progress_->update(progressInfo());
   return counters_.stage_episodes < stop_at_ && !interrupted();

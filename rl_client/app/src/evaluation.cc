@@ -32,10 +32,10 @@ std::uint64_t evaluationEpisodeSeed(std::uint64_t eval_seed, int episode) {
 
 namespace {
 
-TargetXyz targetOf(const rl::GoalObservationBatch& obs, int col) {
+TargetXyz xyzOf(const rl::MatR& goals, int col) {
   TargetXyz t{};
-  const int dims = std::min<int>(static_cast<int>(obs.desired_goal.rows()), 3);
-  for (int k = 0; k < dims; ++k) t[k] = static_cast<double>(obs.desired_goal(k, col));
+  const int dims = std::min<int>(static_cast<int>(goals.rows()), 3);
+  for (int k = 0; k < dims; ++k) t[k] = static_cast<double>(goals(k, col));
   return t;
 }
 
@@ -62,7 +62,7 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
           i < wave ? std::optional(evaluationEpisodeSeed(eval_seed, first + i)) : std::nullopt;
     }
     env.reset(all, seeds, obs);
-    for (int i = 0; i < wave; ++i) out[first + i].target = targetOf(obs, i);
+    for (int i = 0; i < wave; ++i) out[first + i].target = xyzOf(obs.desired_goal, i);
     std::fill(open.begin(), open.end(), 0);
     std::fill(open.begin(), open.begin() + wave, 1);
     int remaining = wave;
@@ -73,8 +73,11 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
         if (!open[i] || !(step.terminated[i] || step.truncated[i])) continue;
         open[i] = 0;
         --remaining;
-        out[first + i].distance = step.distance(i);
-        out[first + i].steps = t;
+        EpisodeOutcome& o = out[first + i];
+        o.distance = step.distance(i);
+        o.steps = t;
+        o.achieved = xyzOf(step.obs.achieved_goal, i);
+        o.action.assign(actions.col(i).data(), actions.col(i).data() + actions.rows());
       }
       if (t > 10000) throw std::runtime_error("evaluation: episodes do not end");
       obs.observation = step.obs.observation;
@@ -162,7 +165,11 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["success"] = rates;
   nlohmann::json eps = nlohmann::json::array();
   for (const auto& o : outcomes) {
-    eps.push_back({{"target", o.target}, {"distance", o.distance}, {"steps", o.steps}});
+    eps.push_back({{"target", o.target},
+                   {"achieved", o.achieved},
+                   {"action", o.action},
+                   {"distance", o.distance},
+                   {"steps", o.steps}});
   }
   j["outcomes"] = eps;
   return j.dump(2) + "\n";

@@ -99,6 +99,11 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
       "gradient_steps", hp.gradient_steps, [](const int& v) { return v >= 0; }, ">= 0");
   s.get<bool>("normalize", hp.normalize);
   s.get<bool>("overlap_collection", hp.overlap_collection);
+  s.get<double>("bc_weight", hp.bc_weight, nonneg, ">= 0");
+  s.get<std::string>(
+      "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
+      "q or success");
+  s.get<double>("lr_final_fraction", hp.lr_final_fraction, unit, "in (0, 1]");
   s.get<double>("exploration_noise", hp.exploration_noise, nonneg, ">= 0");
   s.get<double>("policy_noise", hp.policy_noise, nonneg, ">= 0");
   s.get<double>("noise_clip", hp.noise_clip, nonneg, ">= 0");

@@ -167,6 +167,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
     cb.setInterrupt(o.interrupt);
     cb.setMetrics(&csv, c.metrics_every, wall);
     if (progress) cb.setProgress(&*progress, c.totalEpisodes(), stages);
+    cb.setLearningRateSchedule(c.hp.lr_final_fraction, stage.episodes);
     while (st.counters.stage_episodes < stage.episodes) {
       // Boundaries at multiples of checkpoint_every over the whole run.
       const std::int64_t next =

@@ -90,6 +90,15 @@ ConstMatRef<Real> CriticEnsemble::minActionGrad(const ConstMatRef<Real>& state,
   return d_action;
 }
 
+void CriticEnsemble::lastMinQ(int b, MatRef<Real> out) const {
+  out = critics_[0].output(b);
+  for (int i = 1; i < size(); ++i) out = out.cwiseMin(critics_[i].output(b));
+}
+
+void CriticEnsemble::setLearningRate(double lr) {
+  for (auto& opt : opts_) opt.setLearningRate(lr);
+}
+
 void CriticEnsemble::polyak(Real tau) {
   for (int i = 0; i < size(); ++i) targets_[i].polyakFrom(critics_[i], tau);
 }

@@ -84,6 +84,14 @@ void OffPolicyAgent::train(int updates) {
   }
 }
 
+bool OffPolicyAgent::maybeRandomAction(MatRef<Real> action) {
+  if (config_.random_action_fraction <= 0 || rng_.uniform() >= config_.random_action_fraction) {
+    return false;
+  }
+  randomActions(action);
+  return true;
+}
+
 void OffPolicyAgent::randomActions(MatRef<Real> out) {
   for (Eigen::Index i = 0; i < out.size(); ++i) {
     out.data()[i] = static_cast<Real>(rng_.uniform(-1.0, 1.0));

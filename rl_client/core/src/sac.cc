@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reach/rl/hindsight_bc.h"
+
 namespace reach::rl {
 
 Sac::Sac(const OffPolicyConfig& c)
@@ -22,6 +24,10 @@ Sac::Sac(const OffPolicyConfig& c)
   logp_ = MatR::Zero(1, max_b);
   d_logp_ = MatR::Zero(1, max_b);
   y_ = VecR::Zero(c.batch_size);
+  q_data_ = MatR::Zero(1, c.batch_size);
+  q_policy_ = MatR::Zero(1, c.batch_size);
+  mode_ = MatR::Zero(c.action_dim, c.batch_size);
+  d_mode_ = MatR::Zero(c.action_dim, c.batch_size);
 }
 
 void Sac::drawNoise(int n) {
@@ -39,6 +45,7 @@ void Sac::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real
   }
   drawNoise(n);
   head_.sample<Real>(actor_.output(n), eps_.leftCols(n), out, logp_.leftCols(n));
+  for (int j = 0; j < n; ++j) maybeRandomAction(out.col(j));
 }
 
 // y = r + gamma * (min_i Q'_i(s', a') - alpha log pi(a'|s')), a' ~ pi(s'), for non-terminal
@@ -60,7 +67,8 @@ void Sac::computeTargets(const Batch& batch) {
 
 // Actor: minimise mean(alpha log pi(a|s) - min_i Q_i(s, a)) with a reparameterised.
 // Alpha: minimise -log_alpha * mean(log pi + target_entropy) (SB3's form).
-void Sac::updateActorAndAlpha(int b) {
+void Sac::updateActorAndAlpha(const Batch& batch) {
+  const int b = batch.size;
   actor_.forward(state_.leftCols(b));
   drawNoise(b);
   head_.sample<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), logp_.leftCols(b));
@@ -69,6 +77,7 @@ void Sac::updateActorAndAlpha(int b) {
   d_logp_.leftCols(b).setConstant(alpha / static_cast<Real>(b));
   head_.backward<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), d_action,
                        d_logp_.leftCols(b), actor_.gradOutput(b));
+  if (config_.bc_weight > 0) addCloningGrad(batch);
   actor_.zeroGrad();
   actor_.backward(b, true, false);
   actor_opt_.step();
@@ -78,13 +87,40 @@ void Sac::updateActorAndAlpha(int b) {
   }
 }
 
+// The cloning term acts on the noise-free action tanh(mean), the one evaluation uses; the
+// filter compares min_i Q_i of the replayed action with that of the sampled policy action.
+void Sac::addCloningGrad(const Batch& batch) {
+  const int b = batch.size;
+  if (config_.bc_success_filter) {  // reward > 0 exactly when the sample succeeded
+    q_data_.leftCols(b) = batch.reward.head(b).transpose();
+    q_policy_.leftCols(b).setZero();
+  } else {
+    critics_.lastMinQ(b, q_policy_.leftCols(b));
+  }
+  head_.mode<Real>(actor_.output(b), mode_.leftCols(b));
+  auto d_mode = d_mode_.leftCols(b);
+  d_mode.setZero();
+  addFilteredCloningGrad(static_cast<Real>(config_.bc_weight), q_data_.leftCols(b),
+                         q_policy_.leftCols(b), mode_.leftCols(b), batch.action.leftCols(b),
+                         d_mode);
+  const int a = config_.action_dim;
+  actor_.gradOutput(b).topRows(a).array() +=
+      d_mode.array() * (Real(1) - mode_.leftCols(b).array().square());
+}
+
 // Critics: minimise sum_i mean (Q_i(s, a) - y)^2; then actor, alpha and Polyak targets.
 void Sac::update(const Batch& batch) {
   const int b = batch.size;
   computeTargets(batch);
   critics_.fit(state_.leftCols(b), batch.action.leftCols(b), y_, b);
-  updateActorAndAlpha(b);
+  if (config_.bc_weight > 0) critics_.lastMinQ(b, q_data_.leftCols(b));
+  updateActorAndAlpha(batch);
   critics_.polyak(static_cast<Real>(config_.tau));
+}
+
+void Sac::setLearningRates(double actor_lr, double critic_lr) {
+  actor_opt_.setLearningRate(actor_lr);
+  critics_.setLearningRate(critic_lr);
 }
 
 void Sac::saveModel(BinaryWriter& w) const {

@@ -24,12 +24,7 @@ void Td3::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real
   out = actor_.output(n);
   if (deterministic) return;
   for (int j = 0; j < n; ++j) {
-    if (config_.random_action_fraction > 0 && rng_.uniform() < config_.random_action_fraction) {
-      for (int i = 0; i < config_.action_dim; ++i) {
-        out(i, j) = static_cast<Real>(rng_.uniform(-1.0, 1.0));
-      }
-      continue;
-    }
+    if (maybeRandomAction(out.col(j))) continue;
     for (int i = 0; i < config_.action_dim; ++i) {
       const double a = out(i, j) + config_.exploration_noise * rng_.normal();
       out(i, j) = static_cast<Real>(std::clamp(a, -1.0, 1.0));
@@ -81,6 +76,11 @@ void Td3::update(const Batch& batch) {
   const Real tau = static_cast<Real>(config_.tau);
   actor_target_.polyakFrom(actor_, tau);
   critics_.polyak(tau);
+}
+
+void Td3::setLearningRates(double actor_lr, double critic_lr) {
+  actor_opt_.setLearningRate(actor_lr);
+  critics_.setLearningRate(critic_lr);
 }
 
 void Td3::saveModel(BinaryWriter& w) const {

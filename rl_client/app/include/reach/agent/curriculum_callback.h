@@ -32,6 +32,9 @@ class CurriculumCallback final : public rl::TrainingCallback {
   void setInterrupt(const std::atomic<bool>* flag) { interrupt_ = flag; }
   void setMetrics(MetricsCsv* csv, std::int64_t every, std::function<double()> wall_time);
   void setProgress(ProgressDisplay* progress, std::int64_t total_episodes, int stages);
+  // Learning rates fall linearly from 1 to final_fraction times the configured ones over
+  // the stage's episodes.
+  void setLearningRateSchedule(double final_fraction, std::int64_t stage_episodes);
 
   void onEpisodeEnd(rl::OffPolicyAgent& agent, const rl::EpisodeSummary& episode) override;
   bool onStep(rl::OffPolicyAgent& agent) override;
@@ -55,6 +58,8 @@ class CurriculumCallback final : public rl::TrainingCallback {
   std::int64_t total_episodes_ = 0;
   int stages_ = 1;
   int changes_ = 0;
+  double lr_final_fraction_ = 1.0;
+  std::int64_t lr_stage_episodes_ = 0;
 };
 
 }  // namespace reach::agent

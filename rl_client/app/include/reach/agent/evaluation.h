@@ -32,6 +32,8 @@ struct EpisodeOutcome {
   TargetXyz target{};
   double distance = 0.0;
   int steps = 0;
+  TargetXyz achieved{};        // where the hand ended (the achieved goal)
+  std::vector<double> action;  // the last step's normalised action (why a target failed)
 };
 
 // Runs `episodes` episodes in waves of env.numEnvs(), episode k reset with

@@ -24,6 +24,10 @@ struct Hyperparameters {
   int gradient_steps = 16;         // updates per round
   bool overlap_collection = true;  // train while the server simulates the step
   bool normalize = true;
+  double bc_weight = 0.0;       // cloning of replayed actions (rl/hindsight_bc.h)
+  std::string bc_filter = "q";  // q (critics rate the replayed action higher) | success
+  // Learning rates fall linearly over each stage to this fraction of lr (1: constant).
+  double lr_final_fraction = 1.0;
   // TD3 / DDPG
   double exploration_noise = 0.1;
   double policy_noise = 0.2, noise_clip = 0.5;

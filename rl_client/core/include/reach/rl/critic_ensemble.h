@@ -46,6 +46,11 @@ class CriticEnsemble {
   // gradient comes from its smaller critic (ties to the first).
   ConstMatRef<Real> minActionGrad(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action);
 
+  // min_i Q_i of the critics' last evaluation (fit or an action gradient) over b samples.
+  void lastMinQ(int b, MatRef<Real> out) const;
+
+  void setLearningRate(double lr);
+
   // target_i = tau * critic_i + (1 - tau) * target_i.
   void polyak(Real tau);
 

@@ -41,12 +41,17 @@ struct OffPolicyConfig {
   RewardFunction reward;
   std::uint64_t seed = 0;
 
+  // Cloning of replayed actions (hindsight_bc.h); 0 turns it off. The filter keeps samples
+  // whose action the critics rate above the policy's (Q filter), or every successful one.
+  double bc_weight = 0.0;
+  bool bc_success_filter = false;
+
   // TD3 / DDPG
   double exploration_noise = 0.1;  // Gaussian std in normalised action units
   double policy_noise = 0.2, noise_clip = 0.5;
   int policy_delay = 2;
   bool twin_critics = true;
-  double random_action_fraction = 0.0;  // DDPG's epsilon-random actions
+  double random_action_fraction = 0.0;  // epsilon-random actions (DDPG: 0.1), any algorithm
 
   // SAC: fixed_alpha set -> fixed entropy coefficient; otherwise tuned toward target_entropy
   // (default -action_dim).
@@ -98,6 +103,11 @@ class OffPolicyAgent {
   // Noise-free episodes on env (use a separate env from training for multi-step episodes).
   EvaluationResult evaluate(VecGoalEnv& env, int episodes);
 
+  // Actor and critic learning rates become scale times the configured ones (a schedule).
+  void setLearningRateScale(double scale) {
+    setLearningRates(config_.actor_lr * scale, config_.critic_lr * scale);
+  }
+
   void storeEpisode(const EpisodeBuffer& episode);
   void setRewardFunction(const RewardFunction& reward) { sampler_.reward() = reward; }
   const RewardFunction& rewardFunction() const { return sampler_.reward(); }
@@ -122,11 +132,15 @@ class OffPolicyAgent {
   virtual void update(const Batch& batch) = 0;
   // Writes n policy actions for the n columns of input (normalised [obs; goal]).
   virtual void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) = 0;
+  virtual void setLearningRates(double actor_lr, double critic_lr) = 0;
   virtual void saveModel(BinaryWriter& w) const = 0;
   virtual void loadModel(BinaryReader& r) = 0;
   virtual std::vector<const Mlp<Real>*> networks() const = 0;
 
   int inputDim() const { return config_.obs_dim + config_.goal_dim; }
+  // With probability random_action_fraction, overwrites action with a uniform one (keeps
+  // every branch of the action space in the replay); says whether it did.
+  bool maybeRandomAction(MatRef<Real> action);
   // Columns of state_ / next_state_ whose transition is not terminal, gathered into
   // next_state_nt_; returns their count (targets are evaluated only for these).
   int gatherNonTerminal(const Batch& batch);

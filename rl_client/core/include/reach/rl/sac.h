@@ -19,13 +19,15 @@ class Sac final : public OffPolicyAgent {
  protected:
   void update(const Batch& batch) override;
   void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) override;
+  void setLearningRates(double actor_lr, double critic_lr) override;
   void saveModel(BinaryWriter& w) const override;
   void loadModel(BinaryReader& r) override;
   std::vector<const Mlp<Real>*> networks() const override;
 
  private:
   void computeTargets(const Batch& batch);
-  void updateActorAndAlpha(int batch_size);
+  void updateActorAndAlpha(const Batch& batch);
+  void addCloningGrad(const Batch& batch);
   void drawNoise(int n);
 
   SquashedGaussian head_;
@@ -35,6 +37,7 @@ class Sac final : public OffPolicyAgent {
   Real log_alpha_ = 0, log_alpha_grad_ = 0;
   double target_entropy_ = 0;
   MatR eps_, action_, logp_, d_logp_;
+  MatR q_data_, q_policy_, mode_, d_mode_;  // cloning
   VecR y_;
 };
 

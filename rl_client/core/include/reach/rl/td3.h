@@ -18,6 +18,7 @@ class Td3 final : public OffPolicyAgent {
  protected:
   void update(const Batch& batch) override;
   void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) override;
+  void setLearningRates(double actor_lr, double critic_lr) override;
   void saveModel(BinaryWriter& w) const override;
   void loadModel(BinaryReader& r) override;
   std::vector<const Mlp<Real>*> networks() const override;

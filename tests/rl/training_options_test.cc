@@ -1,0 +1,138 @@
+// The optional parts of the off-policy family beyond the papers: Q-filtered cloning of
+// replayed actions, the learning-rate scale a schedule drives, and epsilon-random actions for
+// any algorithm.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "reach/rl/hindsight_bc.h"
+#include "reach/rl/sac.h"
+#include "reach/rl/td3.h"
+#include "reach/rl/toy_env.h"
+
+namespace reach::rl {
+namespace {
+
+// The cloning loss (weight / b) * sum_j keep_j * ||pred_j - data_j||^2 against central
+// differences, with half of the samples filtered out by the critic values.
+TEST(FilteredCloning, GradientMatchesFiniteDifferences) {
+  Rng rng(3);
+  const int a = 3, b = 6;
+  MatR pred(a, b), data(a, b), q_data(1, b), q_pol(1, b);
+  for (int i = 0; i < pred.size(); ++i) pred.data()[i] = static_cast<Real>(rng.uniform(-1, 1));
+  for (int i = 0; i < data.size(); ++i) data.data()[i] = static_cast<Real>(rng.uniform(-1, 1));
+  for (int j = 0; j < b; ++j) {
+    q_data(0, j) = static_cast<Real>(j % 2);  // odd samples: the replayed action is better
+    q_pol(0, j) = Real(0.5);
+  }
+  const Real w = Real(0.7);
+  auto loss = [&](const MatR& p) {
+    double l = 0;
+    for (int j = 0; j < b; ++j)
+      if (q_data(0, j) > q_pol(0, j)) l += (p.col(j) - data.col(j)).squaredNorm();
+    return w * l / b;
+  };
+  MatR grad = MatR::Zero(a, b);
+  EXPECT_EQ(addFilteredCloningGrad(w, q_data, q_pol, pred, data, grad), b / 2);
+  const double h = 1e-2;  // the loss is quadratic: central differences are exact up to rounding
+  for (int i = 0; i < pred.size(); ++i) {
+    MatR up = pred, down = pred;
+    up.data()[i] += static_cast<Real>(h);
+    down.data()[i] -= static_cast<Real>(h);
+    EXPECT_NEAR(grad.data()[i], (loss(up) - loss(down)) / (2 * h), 1e-4) << i;
+  }
+  for (int j = 0; j < b; j += 2) EXPECT_EQ(grad.col(j).norm(), 0) << "filtered sample " << j;
+}
+
+std::unique_ptr<SerialVecEnv> makeEnv(int n, std::uint64_t seed) {
+  ToyArmConfig cfg;
+  cfg.reward = {RewardType::kSparse, 0.1};
+  std::vector<std::unique_ptr<GoalEnv>> envs;
+  for (int i = 0; i < n; ++i) envs.push_back(std::make_unique<ToyArmEnv>(cfg, seed + i));
+  return std::make_unique<SerialVecEnv>(std::move(envs));
+}
+
+OffPolicyConfig toyConfig() {
+  OffPolicyConfig c;
+  c.obs_dim = 6;
+  c.goal_dim = 2;
+  c.action_dim = 2;
+  c.hidden = {64, 64};
+  c.batch_size = 64;
+  c.buffer_size = 20000;
+  c.learning_starts = 300;
+  c.reward = {RewardType::kSparse, 0.1};
+  c.her.goal_offset_in_obs = 2;
+  c.seed = 11;
+  c.fixed_alpha = 0.007;
+  return c;
+}
+
+// Sparse reward, one-step episodes, HER: with cloning SAC must still solve the toy arm, and
+// the term must change the run (it is really applied). The toy arm has one inverse branch,
+// so cloning has nothing to gain here (0.815 with, 0.925 without on this seed); its gain is
+// on the HoLLiE arm's several branches (rl_client/experiments/default.yaml).
+TEST(FilteredCloning, SacWithCloningSolvesTheSparseToyArm) {
+  double success[2] = {0, 0};
+  Vec<double> params[2];
+  for (int run = 0; run < 2; ++run) {
+    auto c = toyConfig();
+    c.bc_weight = run == 0 ? 0.0 : 1.0;
+    c.gradient_steps = 4;  // one update per env step
+    Sac agent(c);
+    auto env = makeEnv(4, 5);
+    auto eval_env = makeEnv(8, 1000);
+    agent.learn(*env, 6000);
+    success[run] = agent.evaluate(*eval_env, 200).success_rate;
+    params[run] = agent.parameterVector();
+  }
+  std::printf("sparse toy arm: success %.3f without cloning, %.3f with\n", success[0], success[1]);
+  EXPECT_NE(params[0], params[1]);
+  EXPECT_GE(success[0], 0.75);
+  EXPECT_GE(success[1], 0.7);
+}
+
+TEST(LearningRateScale, ZeroFreezesEveryNetwork) {
+  for (bool sac : {false, true}) {
+    auto c = toyConfig();
+    c.tau = 0.0;  // targets stay put, so every parameter must be frozen at lr 0
+    std::unique_ptr<OffPolicyAgent> agent;
+    if (sac) {
+      agent = std::make_unique<Sac>(c);
+    } else {
+      agent = std::make_unique<Td3>(c);
+    }
+    auto env = makeEnv(2, 3);
+    agent->learn(*env, 400);  // fills the replay and trains at full rate
+    const Vec<double> before = agent->parameterVector();
+    agent->setLearningRateScale(0.0);
+    agent->train(20);
+    EXPECT_EQ(before, agent->parameterVector()) << (sac ? "sac" : "td3");
+    agent->setLearningRateScale(0.5);
+    agent->train(20);
+    EXPECT_NE(before, agent->parameterVector()) << (sac ? "sac" : "td3");
+  }
+}
+
+TEST(RandomActions, FractionOneMakesSacExploreUniformly) {
+  auto c = toyConfig();
+  c.random_action_fraction = 1.0;
+  Sac agent(c);
+  GoalObservationBatch obs;
+  obs.resize(EnvSpec{6, 2, 2, 1}, 2000);
+  obs.observation.setZero();
+  obs.achieved_goal.setZero();
+  obs.desired_goal.setZero();
+  MatR actions;
+  agent.act(obs, false, actions);
+  const double mean = actions.mean();
+  const double var = (actions.array() - mean).square().mean();
+  EXPECT_NEAR(mean, 0.0, 0.03);
+  EXPECT_NEAR(var, 1.0 / 3.0, 0.02);  // uniform on [-1, 1]
+  MatR modes;
+  agent.act(obs, true, modes);  // noise-free actions never are random
+  EXPECT_LT((modes.colwise() - modes.col(0)).norm(), 1e-5);
+}
+
+}  // namespace
+}  // namespace reach::rl
