@@ -13,6 +13,7 @@
 #include "reach/common/action_space.h"
 #include "reach/common/atomic_file.h"
 #include "reach/common/rng.h"
+#include "reach/common/rpc_channel.h"
 #include "reach/v1/reach.grpc.pb.h"
 
 namespace {
@@ -24,7 +25,12 @@ struct Options {
   int episodes = 5;
   std::uint64_t seed = 1;
   std::string image = "reach-demo.png";
+  reach::rpc::ClientSecurity security;
+  std::string token_file;
 };
+
+// Set once in run(): every call carries the token.
+reach::rpc::ClientSecurity g_security;
 
 class CallError : public std::runtime_error {
  public:
@@ -40,14 +46,8 @@ void check(const std::string& rpc, const grpc::Status& st) {
 std::unique_ptr<grpc::ClientContext> context() {
   auto ctx = std::make_unique<grpc::ClientContext>();
   ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  reach::rpc::authorize(*ctx, g_security);
   return ctx;
-}
-
-std::unique_ptr<ReachSim::Stub> connect(const std::string& address, int max_message_bytes) {
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(max_message_bytes);
-  return ReachSim::NewStub(
-      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
 }
 
 void printSpec(const reach::v1::Spec& spec) {
@@ -106,15 +106,14 @@ void saveImage(ReachSim::Stub& stub, const std::string& session, const std::stri
   std::printf("camera %ux%u image saved to %s\n", resp.width(), resp.height(), path.c_str());
 }
 
-int run(const Options& o) {
-  // The spec is small; it tells how large a camera reply can be, which sizes the real channel.
+int run(Options o) {
+  o.security.token = reach::rpc::loadToken(o.token_file);
+  g_security = o.security;
+  // The shared receive limit covers the largest camera reply any server may send.
+  auto stub = ReachSim::NewStub(reach::rpc::makeChannel(o.server, o.security));
   reach::v1::Spec spec;
-  check("GetSpec", connect(o.server, 4 << 20)->GetSpec(context().get(), {}, &spec));
+  check("GetSpec", stub->GetSpec(context().get(), {}, &spec));
   printSpec(spec);
-  const long long max_bytes =
-      static_cast<long long>(spec.camera().max_width()) * spec.camera().max_height() * 4 * 2 +
-      (1 << 20);
-  auto stub = connect(o.server, static_cast<int>(std::min<long long>(max_bytes, 1LL << 30)));
 
   reach::v1::CreateSessionRequest create;
   create.set_seed(o.seed);
@@ -142,6 +141,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--image", o.image, "PNG file for the camera image (empty: none)")
       ->capture_default_str();
+  app.add_option("--tls-ca", o.security.tls_ca_file, "PEM CA of the server certificate: TLS")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", o.security.tls_cert_file, "PEM client certificate")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", o.security.tls_key_file, "PEM key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-server-name", o.security.tls_server_name,
+                 "name the server certificate must carry (default: the --server host)");
+  app.add_option("--token-file", o.token_file,
+                 "file with the server's token (default: $REACH_TOKEN)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   try {
     return run(o);

@@ -4,4 +4,4 @@ add_library(reach_agent_env STATIC
 target_include_directories(reach_agent_env PUBLIC include PRIVATE src)
 target_link_libraries(reach_agent_env
   PUBLIC reach_rl reach_common
-  PRIVATE reach_proto gRPC::grpc++)
+  PRIVATE reach_proto reach_rpc_client gRPC::grpc++)

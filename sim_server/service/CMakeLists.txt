@@ -7,7 +7,8 @@ add_library(reach_service STATIC
   src/server.cc
   src/session_manager.cc
   src/sim_service.cc
-  src/thread_pool.cc)
+  src/thread_pool.cc
+  src/token_guard.cc)
 target_include_directories(reach_service PUBLIC include PRIVATE src)
 target_link_libraries(reach_service
   PUBLIC reach_proto reach_sim reach_common

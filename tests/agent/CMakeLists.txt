@@ -3,8 +3,11 @@
 # ChildProcess (reach_common) and GrpcVecEnv (reach_agent_env).
 add_executable(agent_env_test
   child_process_test.cc
+  env_security_test.cc
   env_test.cc)
-target_link_libraries(agent_env_test PRIVATE reach_agent_env reach_common GTest::gtest_main)
+# reach_test_server: the throwaway certificates (TestCerts) for the TLS test.
+target_link_libraries(agent_env_test PRIVATE reach_agent_env reach_common reach_test_server
+  GTest::gtest_main)
 target_compile_definitions(agent_env_test PRIVATE REACH_SERVER_BIN="$<TARGET_FILE:reach-server>")
 add_dependencies(agent_env_test reach-server)
 gtest_discover_tests(agent_env_test PROPERTIES TIMEOUT 300)
@@ -16,6 +19,7 @@ gtest_discover_tests(agent_env_test PROPERTIES TIMEOUT 300)
 if(TARGET reach_agent_app)
   add_executable(agent_app_test
     app_config_test.cc
+    app_failover_test.cc
     app_learning_test.cc
     app_report_reproduction_test.cc
     app_report_test.cc

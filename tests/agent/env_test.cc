@@ -34,7 +34,8 @@ class EnvTest : public ::testing::Test {
     c.action_space = space;
     c.seed = 7;
     c.reward = {rl::RewardType::kDense, 0.1};
-    c.deadline_ms = 60000;
+    c.deadlines.call = 60s;
+    c.deadlines.create = 60s;
     return c;
   }
 
@@ -299,7 +300,8 @@ GrpcEnvConfig fastRecovery(std::vector<std::string> servers, int n) {
   c.servers = std::move(servers);
   c.num_envs = n;
   c.seed = 5;
-  c.deadline_ms = 20000;
+  c.deadlines.call = 20s;
+  c.deadlines.create = 20s;
   c.reconnect.initial_backoff = 20ms;
   c.reconnect.max_backoff = 200ms;
   c.reconnect.failover_after = 400ms;

@@ -1,10 +1,8 @@
 #include "test_client.h"
 
+#include "reach/common/rpc_channel.h"
+
 namespace reach::testing {
-namespace {
-// A 1024 x 1024 camera reply with depth (RGB 3 B + depth 4 B per pixel) plus a margin.
-constexpr int kMaxMessageBytes = 1024 * 1024 * 4 * 2 + (1 << 20);
-}  // namespace
 
 void require(const char* rpc, const grpc::Status& st) {
   if (!st.ok()) {
@@ -14,9 +12,8 @@ void require(const char* rpc, const grpc::Status& st) {
 }
 
 Client::Client(const std::string& address) {
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(kMaxMessageBytes);
-  channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  // The clients' shared limits and keepalive (reach/common/rpc_settings.h), plaintext.
+  channel_ = rpc::makeChannel(address, {});
   stub_ = v1::ReachSim::NewStub(channel_);
 }
 

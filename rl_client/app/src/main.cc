@@ -18,6 +18,7 @@
 #include "reach/agent/trainer.h"
 #include "reach/common/atomic_file.h"
 #include "reach/common/child_process.h"
+#include "reach/common/rpc_security.h"
 #include "reach/rl/binary_io.h"
 
 namespace {
@@ -33,7 +34,37 @@ struct CommonArgs {
   // The learner needs a few percent of a core (measured): by default the local server's
   // BatchStep pool gets both cores of the 2-core machine.
   int local_threads = 2;
+  reach::rpc::ClientSecurity security;  // for --server; the token is read after parsing
+  std::string token_file;
 };
+
+// --tls-* and --token-file for remote servers (docs/remote.md).
+void addSecurityOptions(CLI::App& sub, CommonArgs& c) {
+  auto& s = c.security;
+  sub.add_option("--tls-ca", s.tls_ca_file, "PEM CA that signed the servers' certificates: TLS")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--tls-cert", s.tls_cert_file, "PEM client certificate (servers that verify)")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--tls-key", s.tls_key_file, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--tls-server-name", s.tls_server_name,
+                 "name the server certificates must carry (default: each --server host)");
+  sub.add_option("--token-file", c.token_file,
+                 "file with the servers' shared token (default: $REACH_TOKEN if set)")
+      ->check(CLI::ExistingFile);
+}
+
+// The token, checked TLS options; security options only make sense with --server (the local
+// server is plaintext on loopback; it inherits REACH_TOKEN and then checks it).
+void resolveSecurity(CommonArgs& c) {
+  const bool given = c.security.tls() || !c.security.tls_cert_file.empty() ||
+                     !c.security.tls_server_name.empty() || !c.token_file.empty();
+  if (given && c.servers.empty()) {
+    throw std::runtime_error("--tls-* and --token-file apply to --server; give one");
+  }
+  c.security.validate();
+  c.security.token = reach::rpc::loadToken(c.token_file);
+}
 
 // The servers to use: the given ones, or a local headless reach-server for this run.
 struct Servers {
@@ -47,10 +78,14 @@ Servers connect(const std::vector<std::string>& given, int local_threads) {
     s.addresses = given;
     return s;
   }
+  // Started from the main thread, which lives as long as the process: a crashed trainer
+  // takes its server with it.
+  reach::ChildProcess::Options options;
+  options.kill_with_parent = true;
   s.local = reach::startLocalReachServer(
       "",
       {"--threads", std::to_string(local_threads), "--max-sessions", "512", "--log-level", "warn"},
-      std::chrono::seconds(30));
+      std::chrono::seconds(30), options);
   std::fprintf(stderr, "reach-agent: started local reach-server on %s\n", s.local->address.c_str());
   s.addresses = {s.local->address};
   return s;
@@ -105,7 +140,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
   Servers servers = connect(c.servers, c.local_threads);
-  ReachEnvProvider envs(servers.addresses);
+  ReachEnvProvider envs(servers.addresses, c.security);
   TrainOptions o;
   o.out_dir = out;
   o.resume = t.resume;
@@ -138,7 +173,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
 int runEval(const std::string& checkpoint, std::optional<int> episodes, const CommonArgs& c) {
   using namespace reach::agent;
   Servers servers = connect(c.servers, c.local_threads);
-  ReachEnvProvider envs(servers.addresses);
+  ReachEnvProvider envs(servers.addresses, c.security);
   EvalOptions e;
   e.out_dir = c.out;
   e.episodes = episodes;
@@ -181,6 +216,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   train->add_option("--set", targs.sets, "override a config value: key.path=value");
   train->add_flag("--skip-eval", targs.skip_eval, "no evaluation at the end");
+  addSecurityOptions(*train, common);
 
   std::string checkpoint;
   std::optional<int> eval_episodes;
@@ -194,6 +230,7 @@ int main(int argc, char** argv) {
                    "BatchStep threads of the local reach-server")
       ->check(CLI::Range(1, 256));
   eval->add_option("--out", common.out, "report directory (default <run>/eval)");
+  addSecurityOptions(*eval, common);
 
   std::string report_runs, report_out;
   auto* report = app.add_subcommand(
@@ -207,6 +244,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   try {
+    if (!*report) resolveSecurity(common);
     if (*train) return runTrain(targs, common);
     if (*report) return runReport(report_runs, report_out);
     return runEval(checkpoint, eval_episodes, common);

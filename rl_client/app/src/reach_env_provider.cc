@@ -1,5 +1,7 @@
 #include "reach/agent/reach_env_provider.h"
 
+#include <cstdio>
+
 #include "reach/agent/action_space_adapter.h"
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/grpc_vec_env.h"
@@ -9,10 +11,12 @@ namespace reach::agent {
 namespace {
 
 std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
+                                        const rpc::ClientSecurity& security,
                                         const ExperimentConfig& c, const EnvRequest& r,
                                         bool fold_resets) {
   GrpcEnvConfig g;
   g.servers = servers;
+  g.security = security;
   g.num_envs = r.num_envs;
   g.action_space = r.stage_space;
   g.max_tries = c.max_tries;
@@ -24,6 +28,10 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   // Training: a finished one-step episode's step also starts the next (one round trip per
   // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
   g.fold_resets = fold_resets;
+  // Lost servers, reconnects, fail-overs and dropped episodes: the user must see them.
+  g.log = [](const std::string& message) {
+    std::fprintf(stderr, "reach-agent: %s\n", message.c_str());
+  };
   return std::make_unique<GrpcVecEnv>(std::move(g));
 }
 
@@ -37,11 +45,11 @@ std::unique_ptr<rl::VecGoalEnv> adapt(std::unique_ptr<GrpcVecEnv> env, const Env
 
 std::unique_ptr<rl::VecGoalEnv> ReachEnvProvider::makeEnv(const ExperimentConfig& c,
                                                           const EnvRequest& r) {
-  return adapt(makeGrpcEnv(servers_, c, r, true), r);
+  return adapt(makeGrpcEnv(servers_, security_, c, r, true), r);
 }
 
 TargetedEnv ReachEnvProvider::makeTargetedEnv(const ExperimentConfig& c, const EnvRequest& r) {
-  auto env = makeGrpcEnv(servers_, c, r, false);
+  auto env = makeGrpcEnv(servers_, security_, c, r, false);
   GrpcVecEnv* raw = env.get();
   TargetedEnv t;
   t.env = adapt(std::move(env), r);

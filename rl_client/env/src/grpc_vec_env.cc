@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <stdexcept>
 #include <thread>
 
 #include "reach/common/observation_layout.h"
 #include "reach/common/rng.h"
+#include "reach/common/rpc_channel.h"
 #include "reach/v1/reach.grpc.pb.h"
 
 namespace reach::agent {
@@ -48,6 +50,8 @@ std::string codeName(grpc::StatusCode code) {
       return "DEADLINE_EXCEEDED";
     case grpc::StatusCode::NOT_FOUND:
       return "NOT_FOUND";
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return "UNAUTHENTICATED";
     default:
       return "status " + std::to_string(static_cast<int>(code));
   }
@@ -126,14 +130,23 @@ struct GrpcVecEnv::Impl {
   std::vector<double> normalised;
   std::vector<std::uint8_t> recreated;  // per env: session recreated in this call
   grpc::CompletionQueue cq;
+  std::shared_ptr<grpc::ChannelCredentials> credentials;  // read once, reused on reconnects
   GrpcEnvStats stats;
 
   explicit Impl(GrpcEnvConfig c);
   void log(const std::string& msg) const {
     if (config.log) config.log(msg);
   }
-  std::chrono::system_clock::time_point deadline() const {
-    return std::chrono::system_clock::now() + std::chrono::milliseconds(config.deadline_ms);
+  // A fresh context for one call: its deadline and the token.
+  void prepare(grpc::ClientContext& ctx, std::chrono::milliseconds deadline) const {
+    ctx.set_deadline(std::chrono::system_clock::now() + deadline);
+    rpc::authorize(ctx, config.security);
+  }
+  // Appended to connection errors: what to check when TLS is on.
+  std::string tlsHint() const {
+    return config.security.tls() ? " (TLS: check that --tls-ca signed the server's certificate "
+                                   "and that it names the host or --tls-server-name)"
+                                 : "";
   }
   void connect(int s);
   void readSpec();
@@ -173,6 +186,10 @@ GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
   mode = *parsed;
   spec = {kObservationSize, kGoalSize, action_space.activeDims(), config.max_tries};
   normalised.resize(spec.action_dim);
+  if (config.deadlines.call.count() <= 0 || config.deadlines.create.count() <= 0) {
+    throw std::invalid_argument("GrpcVecEnv: call deadlines must be positive");
+  }
+  credentials = rpc::channelCredentials(config.security);
 
   servers.resize(config.servers.size());
   for (std::size_t s = 0; s < servers.size(); ++s) {
@@ -208,10 +225,16 @@ void GrpcVecEnv::Impl::connect(int s) {
   const int initial = static_cast<int>(config.reconnect.initial_backoff.count());
   const int max = static_cast<int>(config.reconnect.max_backoff.count());
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, std::max(initial, 1));
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, std::max(initial, 1));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, std::max(max, 1));
+  // gRPC 1.51 takes this as the time one connection attempt (TCP, TLS handshake, HTTP/2
+  // settings) may take. A backoff-sized value (50 ms) cut TLS handshakes short on a loaded
+  // machine, every attempt; the call deadlines bound the wait anyway.
+  const auto connect_timeout = std::min<std::chrono::milliseconds::rep>(
+      config.deadlines.create.count(), std::numeric_limits<int>::max());
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, static_cast<int>(connect_timeout));
+  rpc::applyChannelSettings(config.security, args);
   auto& link = servers[s];
-  link.channel = grpc::CreateCustomChannel(link.address, grpc::InsecureChannelCredentials(), args);
+  link.channel = grpc::CreateCustomChannel(link.address, credentials, args);
   link.stub = v1::ReachSim::NewStub(link.channel);
 }
 
@@ -221,12 +244,14 @@ void GrpcVecEnv::Impl::readSpec() {
   grpc::Status st;
   for (auto& link : servers) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx, config.deadlines.call);
     st = link.stub->GetSpec(&ctx, v1::GetSpecRequest(), &s);
     if (st.ok()) break;
   }
   if (!st.ok()) {
-    throw std::runtime_error("GrpcVecEnv: GetSpec failed on every server: " + st.error_message());
+    throw std::runtime_error(
+        "GrpcVecEnv: GetSpec failed on every server: " + codeName(st.error_code()) + ": " +
+        st.error_message() + (st.error_code() == grpc::StatusCode::UNAVAILABLE ? tlsHint() : ""));
   }
   if (s.observation_layout_size() != 0 && s.observation_layout_size() != kObservationSize) {
     throw std::runtime_error("GrpcVecEnv: server observation has " +
@@ -254,7 +279,7 @@ void GrpcVecEnv::Impl::createSession(int i) {
   o->set_physical_cylinder(config.physical_cylinder);
   o->set_default_target_mode(mode);
   grpc::ClientContext ctx;
-  ctx.set_deadline(deadline());
+  prepare(ctx, config.deadlines.create);
   v1::CreateSessionResponse resp;
   auto& link = servers[e.server];
   const grpc::Status st = link.stub->CreateSession(&ctx, req, &resp);
@@ -343,7 +368,7 @@ std::vector<int> GrpcVecEnv::Impl::callServers() {
     ServerLink& link = servers[s];
     if (link.item_envs.empty()) continue;
     link.context = std::make_unique<grpc::ClientContext>();
-    link.context->set_deadline(deadline());
+    prepare(*link.context, config.deadlines.call);
     link.rpc = link.stub->AsyncBatchStep(link.context.get(), link.request, &cq);
     link.rpc->Finish(&link.response, &link.status, reinterpret_cast<void*>(s));
     ++pending;
@@ -378,7 +403,7 @@ void GrpcVecEnv::Impl::resetSync(const std::vector<int>& env_ids) {
     ServerLink& link = servers[s];
     if (link.item_envs.empty()) continue;
     grpc::ClientContext ctx;
-    ctx.set_deadline(deadline());
+    prepare(ctx, config.deadlines.call);
     link.response.Clear();
     ++stats.round_trips;
     const grpc::Status st = link.stub->BatchStep(&ctx, link.request, &link.response);
@@ -455,7 +480,7 @@ std::vector<int> GrpcVecEnv::Impl::recover(int failed, const RpcError& why) {
     if (elapsed >= config.reconnect.give_up_after) {
       throw std::runtime_error("GrpcVecEnv: no server answered for " +
                                std::to_string(config.reconnect.give_up_after.count()) +
-                               " ms; last error: " + last);
+                               " ms; last error: " + last + tlsHint());
     }
     if (elapsed >= config.reconnect.failover_after) {
       moveEnvs(failing, affected);
@@ -522,7 +547,8 @@ GrpcVecEnv::~GrpcVecEnv() {
     auto& link = impl_->servers[e.server];
     if (!link.alive || e.session.empty()) continue;
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+    // Short: a closing trainer must not wait on a server that is gone.
+    impl_->prepare(ctx, std::min(impl_->config.deadlines.call, std::chrono::milliseconds(500)));
     v1::CloseSessionRequest req;
     req.set_session_id(e.session);
     v1::CloseSessionResponse resp;

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "reach/common/rpc_security.h"
 #include "reach/service/server.h"
 #include "reach/sim/scene_config.h"
 
@@ -50,6 +51,7 @@ class YamlConfig : public CLI::Config {
 
 struct Cli {
   reach::service::ServerOptions server;
+  std::string token_file;
   std::string log_level = "info";
 };
 
@@ -58,8 +60,20 @@ void addOptions(CLI::App& app, Cli& cli) {
   app.add_option("--listen", o.listen, "HOST:PORT to listen on; port 0 picks a free port")
       ->capture_default_str();
   app.add_flag("--allow-remote", o.allow_remote,
-               "allow a non-loopback --listen address (the server has no TLS or tokens yet; "
-               "they come later, so only expose it on a trusted network)");
+               "allow a non-loopback --listen address (needs TLS, or --insecure)");
+  app.add_flag("--insecure", o.insecure,
+               "with --allow-remote: serve plaintext to the network (trusted networks only)");
+  app.add_option("--tls-cert", o.tls_cert_file, "PEM server certificate (chain): turns TLS on")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", o.tls_key_file, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-client-ca", o.tls_client_ca_file,
+                 "PEM CA: require client certificates and verify them against it")
+      ->check(CLI::ExistingFile);
+  app.add_option("--token-file", cli.token_file,
+                 "file holding the shared token every ReachSim call must send as "
+                 "'authorization: Bearer <token>' (default: $REACH_TOKEN if set)")
+      ->check(CLI::ExistingFile);
   app.add_option("--scene", o.scene_file, "scene YAML")
       ->default_str(reach::sim::defaultSceneFile());
   app.add_option("--robot", o.robot_urdf, "URDF that replaces the scene's robot");
@@ -102,8 +116,10 @@ int main(int argc, char** argv) {
   Cli cli;
   addOptions(app, cli);
   app.footer(
-      "Security: plaintext gRPC without authentication. By default it listens on loopback "
-      "only; TLS and access tokens come in a later release.");
+      "Security: plaintext is served on loopback only, unless --allow-remote --insecure. With "
+      "--tls-cert/--tls-key the server speaks TLS; --tls-client-ca and a token (--token-file "
+      "or REACH_TOKEN) admit only your clients. Health checks and reflection need no token. "
+      "See docs/remote.md.");
   CLI11_PARSE(app, argc, argv);
 
   auto logger = spdlog::stderr_color_mt("reach-server");
@@ -115,6 +131,7 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<reach::service::Server> server;
   try {
+    cli.server.token = reach::rpc::loadToken(cli.token_file);
     server = reach::service::Server::start(cli.server);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -12,6 +12,7 @@
 
 #include "camera_renderer.h"
 #include "proto_convert.h"
+#include "reach/common/rpc_settings.h"
 #include "reach/sim/sim_error.h"
 #include "request_validation.h"
 #include "session_manager.h"
@@ -122,10 +123,8 @@ SimService::SimService(std::shared_ptr<const sim::RobotModel> model,
 SimService::~SimService() = default;
 
 std::size_t SimService::maxResponseBytes() const {
-  const auto pixels = static_cast<std::size_t>(impl_->scene->max_camera_width) *
-                      static_cast<std::size_t>(impl_->scene->max_camera_height);
-  // RGB (3 B, or a PNG that may be slightly larger) and float depth (4 B); margin for the rest.
-  return pixels * 4 * 2 + (1u << 20);
+  return rpc::responseBytesForFrame(static_cast<std::size_t>(impl_->scene->max_camera_width),
+                                    static_cast<std::size_t>(impl_->scene->max_camera_height));
 }
 
 grpc::Status SimService::GetSpec(grpc::ServerContext*, const v1::GetSpecRequest*, v1::Spec* resp) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "reach/common/rpc_security.h"
 #include "reach/rl/reward.h"
 
 namespace reach::agent {
@@ -28,6 +29,17 @@ struct ReconnectPolicy {
   std::chrono::milliseconds give_up_after{30000};
 };
 
+// Deadlines per call. A call that misses its deadline counts as a failed server (reconnect,
+// then fail-over), so a hung server costs at most one deadline plus the recovery.
+struct CallDeadlines {
+  // BatchStep (reset and step), GetSpec, CloseSession. A step of 256 sessions that all run
+  // to the scene's settling timeout takes about 2 s on 2 cores; 10 s leaves room for a
+  // loaded machine.
+  std::chrono::milliseconds call{10000};
+  // CreateSession: the first call on a connection also pays for the (TLS) handshake.
+  std::chrono::milliseconds create{30000};
+};
+
 struct GrpcEnvConfig {
   std::vector<std::string> servers;  // "host:port"; sessions are spread round robin
   int num_envs = 1;
@@ -41,8 +53,10 @@ struct GrpcEnvConfig {
   double physics_rate_hz = 0.0;  // 0: the server's default
   double sim_timeout_s = 0.0;    // simulated seconds per execute; 0: the server's default
   std::uint64_t seed = 0;
-  int deadline_ms = 30000;  // per call
+  CallDeadlines deadlines;
   ReconnectPolicy reconnect;
+  // TLS and token for every server (empty: plaintext, no token).
+  rpc::ClientSecurity security;
   // An execute that surely ends its episode (the last try) also resets the session for
   // the next one (BatchItem.reset_after), so the caller's reset of exactly those envs
   // needs no call: one round trip per one-step episode. The server draws the target from

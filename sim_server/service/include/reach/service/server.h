@@ -13,8 +13,16 @@ namespace reach::service {
 struct ServerOptions {
   std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 picks a free one
   bool allow_remote = false;               // needed for a non-loopback host
-  std::string scene_file;                  // empty: reach::sim::defaultSceneFile()
-  std::string robot_urdf;                  // empty: the scene's robot
+  // Plaintext on a non-loopback host; without it allow_remote needs TLS.
+  bool insecure = false;
+  std::string tls_cert_file;       // PEM certificate chain; with tls_key_file: TLS
+  std::string tls_key_file;        // PEM private key
+  std::string tls_client_ca_file;  // PEM CA: clients must present a certificate it signed
+  // Non-empty: every ReachSim call must carry "authorization: Bearer <token>" (the health
+  // and reflection services stay open).
+  std::string token;
+  std::string scene_file;  // empty: reach::sim::defaultSceneFile()
+  std::string robot_urdf;  // empty: the scene's robot
   std::size_t max_sessions = 64;
   double physics_rate_hz = 0.0;  // 0: the scene's default
   double timeout_s = 0.0;        // 0: the scene's default

@@ -1,0 +1,76 @@
+#include "reach/common/rpc_security.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace reach::rpc {
+namespace {
+
+// A token file or a PEM is a few kB; anything far larger is the wrong file.
+constexpr std::size_t kMaxSecretFileBytes = 1 << 20;
+
+std::string_view trimmed(std::string_view s) {
+  while (!s.empty() &&
+         (s.back() == '\n' || s.back() == '\r' || s.back() == ' ' || s.back() == '\t'))
+    s.remove_suffix(1);
+  return s;
+}
+
+}  // namespace
+
+void ClientSecurity::validate() const {
+  if (tls_cert_file.empty() != tls_key_file.empty()) {
+    throw std::invalid_argument("a client certificate needs both --tls-cert and --tls-key");
+  }
+  if (!tls() && (!tls_cert_file.empty() || !tls_server_name.empty())) {
+    throw std::invalid_argument(
+        "--tls-cert, --tls-key and --tls-server-name need --tls-ca (the CA that signed the "
+        "server's certificate), which turns TLS on");
+  }
+}
+
+std::string readSecretFile(const std::string& path, std::string_view option) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(std::string(option) + " " + path + ": cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string s = std::move(text).str();
+  if (s.empty()) throw std::runtime_error(std::string(option) + " " + path + ": the file is empty");
+  if (s.size() > kMaxSecretFileBytes) {
+    throw std::runtime_error(std::string(option) + " " + path + ": over 1 MiB, not a PEM or token");
+  }
+  return s;
+}
+
+void checkToken(std::string_view token, std::string_view source) {
+  if (token.size() < kMinTokenLength) {
+    throw std::runtime_error(std::string(source) + ": the token has " +
+                             std::to_string(token.size()) + " characters, at least " +
+                             std::to_string(kMinTokenLength) +
+                             " are needed (make one with: openssl rand -hex 32)");
+  }
+  for (char c : token) {
+    if (c <= ' ' || c > '~') {
+      throw std::runtime_error(std::string(source) +
+                               ": the token may hold only printable ASCII without spaces");
+    }
+  }
+}
+
+std::string loadToken(const std::string& token_file) {
+  if (!token_file.empty()) {
+    const std::string text = readSecretFile(token_file, "--token-file");
+    const std::string_view token = trimmed(text);
+    checkToken(token, "--token-file " + token_file);
+    return std::string(token);
+  }
+  const char* env = std::getenv(kTokenEnv);
+  if (env == nullptr || *env == '\0') return {};
+  const std::string_view token = trimmed(env);
+  checkToken(token, kTokenEnv);
+  return std::string(token);
+}
+
+}  // namespace reach::rpc

@@ -1,0 +1,179 @@
+// GrpcVecEnv over TLS with a client certificate and a token, and its call deadlines against
+// a server that stops answering (SIGSTOP): the step fails over or recovers instead of hanging.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include "reach/agent/grpc_vec_env.h"
+#include "reach/common/child_process.h"
+#include "reach/common/rng.h"
+#include "test_certs.h"
+
+namespace reach::agent {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+const std::string kToken = "token-for-the-env-test-0123456789";
+
+LocalReachServer startServer(std::vector<std::string> args = {},
+                             std::vector<std::string> env = {}) {
+  args.insert(args.end(), {"--threads", "2", "--log-level", "error"});
+  ChildProcess::Options options;
+  options.extra_env = std::move(env);
+  return startLocalReachServer(REACH_SERVER_BIN, args, 60s, std::move(options));
+}
+
+struct Buffers {
+  rl::GoalObservationBatch obs;
+  rl::StepBatch step;
+  std::vector<std::uint8_t> all;
+  std::vector<std::optional<std::uint64_t>> seeds;
+  rl::MatR actions;
+  explicit Buffers(const rl::VecGoalEnv& env) {
+    const int n = env.numEnvs();
+    obs.resize(env.spec(), n);
+    step.resize(env.spec(), n);
+    all.assign(n, 1);
+    seeds.assign(n, std::nullopt);
+    actions = rl::MatR::Zero(env.spec().action_dim, n);
+  }
+  void randomActions(Rng& rng) {
+    for (int c = 0; c < actions.cols(); ++c) {
+      for (int r = 0; r < actions.rows(); ++r)
+        actions(r, c) = static_cast<rl::Real>(rng.uniform(-1, 1));
+    }
+  }
+};
+
+double goalDistance(const rl::GoalObservationBatch& o, int col) {
+  return (o.achieved_goal.col(col).cast<double>() - o.desired_goal.col(col).cast<double>()).norm();
+}
+
+TEST(EnvSecurityTest, StepsEpisodesOverTlsWithClientCertificateAndToken) {
+  if (!testing::opensslAvailable()) GTEST_SKIP() << "no openssl command line tool";
+  testing::TestCerts certs;
+  auto server =
+      startServer({"--tls-cert", certs.server_cert, "--tls-key", certs.server_key,
+                   "--tls-client-ca", certs.ca, "--token-file", certs.write("token", kToken)});
+  GrpcEnvConfig c;
+  c.servers = {server.address};
+  c.num_envs = 3;
+  c.seed = 11;
+  c.security.tls_ca_file = certs.ca;
+  c.security.tls_cert_file = certs.client_cert;
+  c.security.tls_key_file = certs.client_key;
+  c.security.token = kToken;
+  {
+    GrpcVecEnv env(c);
+    Buffers b(env);
+    Rng rng(4);
+    for (int episode = 0; episode < 4; ++episode) {
+      env.reset(b.all, b.seeds, b.obs);
+      b.randomActions(rng);
+      env.step(b.actions, b.step);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(b.step.terminated[i], 1);
+        EXPECT_EQ(b.step.dropped[i], 0);
+        EXPECT_NEAR(b.step.distance(i), goalDistance(b.step.obs, i), 1e-5);
+        EXPECT_GT(b.step.distance(i), 0.0);
+      }
+    }
+    EXPECT_EQ(env.stats().steps, 4u);
+    EXPECT_EQ(env.stats().reconnects, 0u);
+  }
+  // A wrong token is not a server failure to retry: the env refuses at once, and says why.
+  c.security.token = "not-the-token-of-this-server-000";
+  const auto start = Clock::now();
+  try {
+    GrpcVecEnv env(c);
+    ADD_FAILURE() << "a wrong token was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("UNAUTHENTICATED"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(Clock::now() - start, 5s);
+}
+
+GrpcEnvConfig shortDeadlines(std::vector<std::string> servers, int n) {
+  GrpcEnvConfig c;
+  c.servers = std::move(servers);
+  c.num_envs = n;
+  c.seed = 5;
+  c.deadlines.call = 300ms;
+  c.deadlines.create = 300ms;
+  c.reconnect.initial_backoff = 20ms;
+  c.reconnect.max_backoff = 100ms;
+  c.reconnect.failover_after = 10s;
+  c.reconnect.give_up_after = 20s;
+  return c;
+}
+
+// SIGCONT on scope exit, so a failed assertion never leaves a stopped server behind.
+struct Stopped {
+  pid_t pid;
+  explicit Stopped(pid_t p) : pid(p) { ::kill(pid, SIGSTOP); }
+  ~Stopped() { ::kill(pid, SIGCONT); }
+};
+
+TEST(EnvDeadlineTest, HungServerMissesTheDeadlineAndIsRecoveredOnceItAnswers) {
+  auto server = startServer();
+  GrpcVecEnv env(shortDeadlines({server.address}, 2));
+  Buffers b(env);
+  Rng rng(3);
+  env.reset(b.all, b.seeds, b.obs);
+  const auto start = Clock::now();
+  {
+    Stopped stopped(server.process->pid());
+    std::thread resume([&] {
+      std::this_thread::sleep_for(800ms);
+      ::kill(server.process->pid(), SIGCONT);
+    });
+    b.randomActions(rng);
+    env.step(b.actions, b.step);  // deadline, then reconnect attempts until SIGCONT
+    resume.join();
+  }
+  const auto took = Clock::now() - start;
+  EXPECT_GE(took, 800ms);  // it did wait for the server rather than give up
+  EXPECT_LT(took, 5s);
+  EXPECT_EQ(env.stats().reconnects, 1u);
+  EXPECT_EQ(env.stats().dropped_episodes, 2u);
+  EXPECT_EQ(b.step.dropped[0], 1);
+  EXPECT_EQ(b.step.dropped[1], 1);
+  env.reset(b.all, b.seeds, b.obs);
+  env.step(b.actions, b.step);
+  EXPECT_EQ(b.step.dropped[0], 0);
+  EXPECT_EQ(b.step.terminated[1], 1);
+}
+
+TEST(EnvDeadlineTest, HungServerLosesItsSessionsToTheOtherServer) {
+  auto s0 = startServer();
+  auto s1 = startServer();
+  auto c = shortDeadlines({s0.address, s1.address}, 4);
+  c.reconnect.failover_after = 500ms;
+  GrpcVecEnv env(c);
+  Buffers b(env);
+  Rng rng(8);
+  env.reset(b.all, b.seeds, b.obs);
+  Stopped stopped(s1.process->pid());
+  const auto start = Clock::now();
+  b.randomActions(rng);
+  env.step(b.actions, b.step);
+  EXPECT_LT(Clock::now() - start, 5s);
+  EXPECT_EQ(env.stats().failovers, 1u);
+  const std::vector<int> expected{0, 0, 0, 0};
+  EXPECT_EQ(std::vector<int>(env.envServers().begin(), env.envServers().end()), expected);
+  EXPECT_EQ(b.step.dropped[0], 0);
+  EXPECT_EQ(b.step.dropped[1], 1);
+  EXPECT_EQ(b.step.dropped[3], 1);
+  env.reset(b.all, b.seeds, b.obs);
+  env.step(b.actions, b.step);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(b.step.dropped[i], 0) << i;
+}
+
+}  // namespace
+}  // namespace reach::agent
