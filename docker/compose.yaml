@@ -1,0 +1,71 @@
+# Reach: reach-server replicas and one trainer (docs/containers.md).
+#   docker compose -f docker/compose.yaml up --build --scale server=2 --abort-on-container-exit \
+#     --exit-code-from trainer
+# Works with docker compose v2 and docker-compose 1.29 (also against podman's API socket).
+# Settings (environment or docker/.env):
+#   REACH_EPISODES     training episodes (default: the experiment's, 18000 for default)
+#   REACH_EXPERIMENT   config name in rl_client/experiments/ (default: default)
+#   REACH_SEED, REACH_SET (space separated key=value overrides)
+#   REACH_RUNS_DIR     host directory for results and checkpoints (default: ../runs, i.e. the
+#                      repository's runs/); written as REACH_UID:REACH_GID (default 10001)
+#   REACH_SERVER_THREADS  BatchStep threads per replica (default 0: all cores it sees)
+#   REACH_TAG          image tag (default latest)
+services:
+  server:
+    image: reach-server:${REACH_TAG:-latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: server
+    # No container_name and no published port: replicas only talk on the compose network,
+    # so --scale server=N starts N of them without a name or host-port clash.
+    command:
+      - --listen=0.0.0.0:50051
+      # Plaintext on the compose network only (no port is published); TLS: docs/remote.md.
+      - --allow-remote
+      - --insecure
+      - --threads=${REACH_SERVER_THREADS:-0}
+      - --max-sessions=64
+      - --log-level=info
+    expose:
+      - "50051"
+    healthcheck:
+      # Application-level gRPC check (GetSpec + CreateSession + CloseSession), not the
+      # grpc.health.v1 protocol: no probe for that is shipped yet (see docs/containers.md).
+      # Shell form: the Docker API drops an empty argument from the exec form (--image '').
+      test: ["CMD-SHELL", "reach-demo --server 127.0.0.1:50051 --episodes 0 --image '' >/dev/null"]
+      interval: 5s
+      timeout: 3s
+      retries: 3
+      start_period: 10s
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    stop_signal: SIGTERM
+
+  trainer:
+    image: reach-agent:${REACH_TAG:-latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: agent
+    depends_on:
+      server:
+        condition: service_healthy
+    environment:
+      # The entrypoint resolves the service name into one --server per replica.
+      REACH_SERVERS: server:50051
+      REACH_MIN_SERVERS: ${REACH_MIN_SERVERS:-1}
+      REACH_CONFIG: /opt/reach/experiments/${REACH_EXPERIMENT:-default}.yaml
+      REACH_OUT: /runs/${REACH_EXPERIMENT:-default}
+      REACH_EPISODES: ${REACH_EPISODES:-}
+      REACH_SEED: ${REACH_SEED:-}
+      REACH_SET: ${REACH_SET:-}
+    user: "${REACH_UID:-10001}:${REACH_GID:-10001}"
+    volumes:
+      - ${REACH_RUNS_DIR:-../runs}:/runs
+    read_only: true
+    tmpfs: [/tmp]
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: "no"
