@@ -25,12 +25,14 @@ her:
   strategy: future
   k: 4
 curriculum:
-  # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 160
-  # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm. Every 160 steps,
-  # not 500: in 4000-5000 episodes the threshold could otherwise fall only to 7-9 cm.
+  # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 500
+  # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm. Not every 160
+  # steps as the other short SAC rows: joints 1-3 cannot put the hand within a few cm of
+  # many targets, and sparse rewards at such thresholds then teach nothing (seeds 1-3:
+  # 0.097 m avg d at 160, 0.059 at 500 without HER; 0.062 and 0.049 with HER).
   type: evaluation
   start: 0.20
-  every_steps: 160
+  every_steps: 500
   episodes: 40
   success_rate: 0.75
   step: {large: 0.02, small: 0.01, switch_at: 0.11}
