@@ -23,8 +23,8 @@ ARG JOBS=2
 # configure checks). REACH_ROBOTS_DIR at run time points the server at the copied robots/.
 RUN REACH_JOBS="${JOBS}" \
     REACH_CMAKE_ARGS="-DREACH_BUILD_TESTS=OFF -DREACH_BUILD_BENCH=OFF" \
-    /src/scripts/setup.sh /src/build reach-server reach-agent reach-demo \
- && strip /src/build/bin/reach-server /src/build/bin/reach-agent /src/build/bin/reach-demo
+    /src/scripts/setup.sh /src/build reach-server reach-agent reach-health-probe \
+ && strip /src/build/bin/reach-server /src/build/bin/reach-agent /src/build/bin/reach-health-probe
 
 # ---- runtime: libraries both executables load (readelf -d NEEDED, mapped with dpkg -S) ----
 FROM ${BASE} AS runtime
@@ -40,7 +40,7 @@ RUN apt-get update \
 ENV REACH_ROBOTS_DIR=/opt/reach/robots
 COPY --from=build /src/robots /opt/reach/robots
 
-# ---- server: reach-server (+ reach-demo, the health check) ----
+# ---- server: reach-server (+ reach-health-probe, the health check) ----
 FROM runtime AS server
 # libegl-mesa0 + libgl1-mesa-dri: Mesa's EGL/llvmpipe driver, so the Camera RPC renders
 # without a GPU (the DRI part already comes with OpenCV's dependencies, so it costs little).
@@ -49,15 +49,14 @@ RUN apt-get update \
       libbullet3.24 liburdfdom-model3.0 libspdlog1.10 libfmt9 libegl1 libopengl0 \
       libegl-mesa0 libgl1-mesa-dri \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /src/build/bin/reach-server /src/build/bin/reach-demo /usr/local/bin/
+COPY --from=build /src/build/bin/reach-server /src/build/bin/reach-health-probe /usr/local/bin/
 USER 10001:10001
 EXPOSE 50051
-# Application-level gRPC check, NOT the grpc.health.v1 protocol (no probe binary for that is
-# packaged or built yet): reach-demo calls GetSpec, CreateSession and CloseSession and exits
-# non-zero if any fails (shell form: it keeps the empty --image argument that the Docker API
-# drops from an exec form). Kubernetes uses its native grpc probe on grpc.health.v1 instead.
+# grpc.health.v1 Check (service ""), the protocol Kubernetes' grpc probes use too; no token
+# needed, no session taken. Exit 0 SERVING, non-zero otherwise (Docker and podman count
+# every non-zero exit as a failed check). A server with --tls-cert needs --tls-ca here.
 HEALTHCHECK --interval=5s --timeout=3s --start-period=10s --retries=3 \
-  CMD reach-demo --server 127.0.0.1:50051 --episodes 0 --image '' >/dev/null
+  CMD ["reach-health-probe", "--addr", "127.0.0.1:50051", "--timeout-ms", "2000"]
 ENTRYPOINT ["reach-server"]
 CMD ["--listen", "0.0.0.0:50051", "--allow-remote", "--insecure", "--log-level", "info"]
 

@@ -30,10 +30,8 @@ services:
     expose:
       - "50051"
     healthcheck:
-      # Application-level gRPC check (GetSpec + CreateSession + CloseSession), not the
-      # grpc.health.v1 protocol: no probe for that is shipped yet (see docs/containers.md).
-      # Shell form: the Docker API drops an empty argument from the exec form (--image '').
-      test: ["CMD-SHELL", "reach-demo --server 127.0.0.1:50051 --episodes 0 --image '' >/dev/null"]
+      # grpc.health.v1 Check (service ""), as the image's HEALTHCHECK (docs/containers.md).
+      test: ["CMD", "reach-health-probe", "--addr", "127.0.0.1:50051", "--timeout-ms", "2000"]
       interval: 5s
       timeout: 3s
       retries: 3
@@ -53,8 +51,9 @@ services:
       server:
         condition: service_healthy
     environment:
-      # The entrypoint resolves the service name into one --server per replica.
-      REACH_SERVERS: server:50051
+      # reach-agent resolves the service name into one server per replica (and again when it
+      # recovers from a lost one); the entrypoint waits for REACH_MIN_SERVERS of them.
+      REACH_SERVERS: dns:///server:50051
       REACH_MIN_SERVERS: ${REACH_MIN_SERVERS:-1}
       REACH_CONFIG: /opt/reach/experiments/${REACH_EXPERIMENT:-default}.yaml
       REACH_OUT: /runs/${REACH_EXPERIMENT:-default}

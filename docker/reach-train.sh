@@ -2,14 +2,17 @@
 # Entrypoint of the agent image: trains one experiment against reach-server replicas.
 #
 # reach-agent keeps each training session on the server that created it, so it needs one
-# --server per replica: gRPC's own resolution of one name with many A records would put
-# every session on a single replica (pick_first). This script resolves each HOST:PORT of
-# REACH_SERVERS (a compose service name, a Kubernetes headless service) into its addresses
-# and passes one --server per address.
+# server per replica: gRPC's own resolution of one name with many A records would put every
+# session on a single replica (pick_first). Each entry of REACH_SERVERS (a compose service
+# name, a Kubernetes headless Service) is passed as --server dns:///HOST:PORT: reach-agent
+# resolves it into one server per address, and again when it recovers from a lost replica,
+# so replacements and added replicas take over moved sessions. This script only waits until
+# the name lists REACH_MIN_SERVERS addresses, so that the first sessions spread over all.
 #
 # Environment (all optional):
-#   REACH_SERVERS      HOST:PORT list, comma or space separated (default server:50051)
-#   REACH_MIN_SERVERS  wait until at least this many addresses resolve (default 1)
+#   REACH_SERVERS      HOST:PORT or dns:///HOST:PORT list, comma or space separated
+#                      (default dns:///server:50051)
+#   REACH_MIN_SERVERS  wait until the names resolve to at least this many addresses (default 1)
 #   REACH_WAIT_S       how long to wait for them (default 120)
 #   REACH_CONFIG       experiment YAML (default /opt/reach/experiments/default.yaml)
 #   REACH_OUT          run directory (default /runs/<config name>)
@@ -20,7 +23,7 @@
 # Arguments are passed on to `reach-agent train` after the ones above.
 set -eu
 
-servers="${REACH_SERVERS:-server:50051}"
+servers="$(echo "${REACH_SERVERS:-dns:///server:50051}" | tr ',' ' ')"
 min_servers="${REACH_MIN_SERVERS:-1}"
 wait_s="${REACH_WAIT_S:-120}"
 config="${REACH_CONFIG:-/opt/reach/experiments/default.yaml}"
@@ -29,12 +32,14 @@ out="${REACH_OUT:-/runs/$name}"
 
 log() { echo "reach-train: $*" >&2; }
 
-# One address per line, "ADDRESS:PORT" (IPv6 in brackets), sorted so that the same replica
-# set gives the same session placement. IPv4 first: a dual-stack replica would otherwise
-# count twice; IPv6 only for names without A records.
+# One address per line, "ADDRESS:PORT" (IPv6 in brackets), the rule reach-agent applies:
+# IPv4 when a name has A records (a dual-stack replica counts once), else IPv6.
 resolve() {
-  for target in $(echo "$servers" | tr ',' ' '); do
+  for target in $servers; do
+    target="${target#dns:///}"
     host="${target%:*}"
+    host="${host#[}"
+    host="${host%]}"
     port="${target##*:}"
     found="$(getent ahostsv4 "$host" || true)"
     [ -n "$found" ] || found="$(getent ahostsv6 "$host" || true)"
@@ -43,11 +48,16 @@ resolve() {
   done | sort -u
 }
 
-for target in $(echo "$servers" | tr ',' ' '); do
-  case "$target" in
-    *?:[0-9]*) ;;
-    *) log "REACH_SERVERS entry '$target' is not HOST:PORT"; exit 2 ;;
+args=""
+for target in $servers; do
+  hostport="${target#dns:///}"
+  host="${hostport%:*}"
+  port="${hostport##*:}"
+  case "$port" in '' | *[!0-9]*) host="" ;; esac
+  case "$host" in
+    '' | */* | "$hostport") log "REACH_SERVERS entry '$target' is not HOST:PORT"; exit 2 ;;
   esac
+  args="$args --server dns:///$hostport"
 done
 
 deadline=$(($(date +%s) + wait_s))
@@ -61,10 +71,7 @@ while :; do
   fi
   sleep 1
 done
-log "$count servers: $(printf '%s\n' "$addresses" | tr '\n' ' ')"
-
-args=""
-for a in $addresses; do args="$args --server $a"; done
+log "$count servers: $(printf '%s\n' "$addresses" | tr '\n' ' ')(reach-agent resolves again)"
 if [ "${REACH_RESUME:-auto}" = auto ] && [ -d "$out/checkpoint" ]; then
   log "resuming from $out/checkpoint"
   args="$args --resume"
@@ -73,6 +80,6 @@ fi
 [ -n "${REACH_SEED:-}" ] && args="$args --seed $REACH_SEED"
 for s in ${REACH_SET:-}; do args="$args --set $s"; done
 
-# Word splitting of $args is intended: its parts are addresses, numbers and key=value.
+# Word splitting of $args is intended: its parts are names, numbers and key=value.
 # shellcheck disable=SC2086
 exec reach-agent train --config "$config" --out "$out" $args "$@"

@@ -167,6 +167,21 @@ print(f"eval.json: {e['episodes']} episodes, mean distance {e['mean_distance']:.
 PY
 }
 
+# Every server passes its health check (reach-health-probe, the image's HEALTHCHECK), and the
+# probe reports a closed port as a failed call (exit 2).
+check_probe() {
+  local c rc
+  for c in $(podman ps -q --filter "label=com.docker.compose.project=$project" \
+    --filter "label=com.docker.compose.service=server"); do
+    podman healthcheck run "$c" >/dev/null || fail "health check of server container $c"
+    rc=0
+    podman exec "$c" reach-health-probe --addr 127.0.0.1:1 --timeout-ms 1000 >/dev/null 2>&1 ||
+      rc=$?
+    [ "$rc" = 2 ] || fail "reach-health-probe against a closed port exited $rc, expected 2"
+    log "server $c: healthy (reach-health-probe); closed port: exit 2"
+  done
+}
+
 # Peak memory and CPU per service from the samples.
 print_usage() {
   [ -s "$tmp/stats.log" ] || return 0
@@ -196,8 +211,10 @@ rc="$(wait_trainer)"
 compose logs --no-color trainer >"$tmp/trainer.log" 2>&1 || true
 tail -25 "$tmp/trainer.log"
 [ "$rc" = 0 ] || fail "trainer exited with $rc"
-used=$(grep -o 'reach-train: [0-9]* servers' "$tmp/trainer.log" | awk '{print $2}')
+used=$(grep -o 'dns:///server:50051 resolves to [0-9]* servers' "$tmp/trainer.log" | head -1 |
+  awk '{print $4}')
 [ "${used:-0}" = "$replicas" ] || fail "trainer used ${used:-0} servers, expected $replicas"
+check_probe
 grep -q ' 0 updates' "$tmp/trainer.log" && log "note: no gradient updates (--episodes too few)"
 log "stack ran in $(($(date +%s) - t0)) s"
 check_results

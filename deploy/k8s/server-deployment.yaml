@@ -46,6 +46,8 @@ spec:
               protocol: TCP
           # Native gRPC probes (Kubernetes >= 1.24) on grpc.health.v1.Health, service "":
           # the server reports SERVING once it listens and NOT_SERVING while shutting down.
+          # They speak plaintext only: with --tls-cert use an exec probe with the image's
+          # reach-health-probe and --tls-ca instead (docs/containers.md).
           readinessProbe:
             grpc:
               port: 50051

@@ -30,9 +30,12 @@ spec:
           imagePullPolicy: IfNotPresent
           env:
             # The headless Service's name (same namespace); its A records are the ready pods.
+            # reach-agent puts sessions on each of them and resolves the name again when it
+            # recovers from a lost pod, so a replacement pod takes over its sessions.
             - name: REACH_SERVERS
-              value: reach-server:50051
-            # Start only once every replica is ready (keep equal to the Deployment's replicas).
+              value: dns:///reach-server:50051
+            # Start only once every replica is ready (keep equal to the Deployment's replicas),
+            # so the first sessions spread over all of them.
             - name: REACH_MIN_SERVERS
               value: "2"
             - name: REACH_WAIT_S

@@ -3,7 +3,9 @@
 # ChildProcess (reach_common) and GrpcVecEnv (reach_agent_env).
 add_executable(agent_env_test
   child_process_test.cc
+  env_dns_test.cc
   env_security_test.cc
+  env_test_support.cc
   env_test.cc)
 # reach_test_server: the throwaway certificates (TestCerts) for the TLS test.
 target_link_libraries(agent_env_test PRIVATE reach_agent_env reach_common reach_test_server

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "env_test_support.h"
 #include "reach/agent/grpc_vec_env.h"
 #include "reach/common/child_process.h"
 #include "reach/common/rng.h"
@@ -18,42 +19,9 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using namespace reach::agent::test;
 
 const std::string kToken = "token-for-the-env-test-0123456789";
-
-LocalReachServer startServer(std::vector<std::string> args = {},
-                             std::vector<std::string> env = {}) {
-  args.insert(args.end(), {"--threads", "2", "--log-level", "error"});
-  ChildProcess::Options options;
-  options.extra_env = std::move(env);
-  return startLocalReachServer(REACH_SERVER_BIN, args, 60s, std::move(options));
-}
-
-struct Buffers {
-  rl::GoalObservationBatch obs;
-  rl::StepBatch step;
-  std::vector<std::uint8_t> all;
-  std::vector<std::optional<std::uint64_t>> seeds;
-  rl::MatR actions;
-  explicit Buffers(const rl::VecGoalEnv& env) {
-    const int n = env.numEnvs();
-    obs.resize(env.spec(), n);
-    step.resize(env.spec(), n);
-    all.assign(n, 1);
-    seeds.assign(n, std::nullopt);
-    actions = rl::MatR::Zero(env.spec().action_dim, n);
-  }
-  void randomActions(Rng& rng) {
-    for (int c = 0; c < actions.cols(); ++c) {
-      for (int r = 0; r < actions.rows(); ++r)
-        actions(r, c) = static_cast<rl::Real>(rng.uniform(-1, 1));
-    }
-  }
-};
-
-double goalDistance(const rl::GoalObservationBatch& o, int col) {
-  return (o.achieved_goal.col(col).cast<double>() - o.desired_goal.col(col).cast<double>()).norm();
-}
 
 TEST(EnvSecurityTest, StepsEpisodesOverTlsWithClientCertificateAndToken) {
   if (!testing::opensslAvailable()) GTEST_SKIP() << "no openssl command line tool";
@@ -100,13 +68,9 @@ TEST(EnvSecurityTest, StepsEpisodesOverTlsWithClientCertificateAndToken) {
 }
 
 GrpcEnvConfig shortDeadlines(std::vector<std::string> servers, int n) {
-  GrpcEnvConfig c;
-  c.servers = std::move(servers);
-  c.num_envs = n;
-  c.seed = 5;
+  GrpcEnvConfig c = fastRecovery(std::move(servers), n);
   c.deadlines.call = 300ms;
   c.deadlines.create = 300ms;
-  c.reconnect.initial_backoff = 20ms;
   c.reconnect.max_backoff = 100ms;
   c.reconnect.failover_after = 10s;
   c.reconnect.give_up_after = 20s;
@@ -154,6 +118,9 @@ TEST(EnvDeadlineTest, HungServerLosesItsSessionsToTheOtherServer) {
   auto s0 = startServer();
   auto s1 = startServer();
   auto c = shortDeadlines({s0.address, s1.address}, 4);
+  // The live server must never miss its deadline, even on a loaded 2-core CI machine.
+  c.deadlines.call = 1500ms;
+  c.deadlines.create = 1500ms;
   c.reconnect.failover_after = 500ms;
   GrpcVecEnv env(c);
   Buffers b(env);

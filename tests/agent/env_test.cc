@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "env_test_support.h"
 #include "reach/agent/grpc_vec_env.h"
 #include "reach/common/child_process.h"
 #include "reach/common/rng.h"
@@ -15,11 +16,7 @@ namespace reach::agent {
 namespace {
 
 using namespace std::chrono_literals;
-
-LocalReachServer startServer(std::vector<std::string> args = {}) {
-  args.insert(args.end(), {"--threads", "2", "--log-level", "warn"});
-  return startLocalReachServer(REACH_SERVER_BIN, args, 60s);
-}
+using namespace reach::agent::test;
 
 // One server shared by the suites that do not kill it.
 class EnvTest : public ::testing::Test {
@@ -42,32 +39,6 @@ class EnvTest : public ::testing::Test {
   static std::unique_ptr<LocalReachServer> server_;
 };
 std::unique_ptr<LocalReachServer> EnvTest::server_;
-
-struct Buffers {
-  rl::GoalObservationBatch obs;
-  rl::StepBatch step;
-  std::vector<std::uint8_t> all;
-  std::vector<std::optional<std::uint64_t>> seeds;
-  rl::MatR actions;
-  explicit Buffers(const rl::VecGoalEnv& env) {
-    const int n = env.numEnvs();
-    obs.resize(env.spec(), n);
-    step.resize(env.spec(), n);
-    all.assign(n, 1);
-    seeds.assign(n, std::nullopt);
-    actions = rl::MatR::Zero(env.spec().action_dim, n);
-  }
-  void randomActions(Rng& rng) {
-    for (int c = 0; c < actions.cols(); ++c) {
-      for (int r = 0; r < actions.rows(); ++r)
-        actions(r, c) = static_cast<rl::Real>(rng.uniform(-1, 1));
-    }
-  }
-};
-
-double goalDistance(const rl::GoalObservationBatch& o, int col) {
-  return (o.achieved_goal.col(col).cast<double>() - o.desired_goal.col(col).cast<double>()).norm();
-}
 
 TEST_F(EnvTest, SpecDimsPerActionSpace) {
   for (const auto& [name, dims] :
@@ -293,20 +264,6 @@ TEST(EnvServersTest, TwoServersSpreadSessions) {
   EXPECT_EQ(env.stats().round_trips, 4u);  // one call per server for reset and for step
   EXPECT_EQ(env.stats().sessions_created, 5u);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(b.step.distance(i), goalDistance(b.step.obs, i), 1e-5);
-}
-
-GrpcEnvConfig fastRecovery(std::vector<std::string> servers, int n) {
-  GrpcEnvConfig c;
-  c.servers = std::move(servers);
-  c.num_envs = n;
-  c.seed = 5;
-  c.deadlines.call = 20s;
-  c.deadlines.create = 20s;
-  c.reconnect.initial_backoff = 20ms;
-  c.reconnect.max_backoff = 200ms;
-  c.reconnect.failover_after = 400ms;
-  c.reconnect.give_up_after = 30s;
-  return c;
 }
 
 // kill -9 mid-run, a new server on the same port: stepping goes on, the in-flight episodes

@@ -204,7 +204,8 @@ int main(int argc, char** argv) {
   train->add_option("--config", targs.config, "experiment YAML (rl_client/experiments/)")
       ->check(CLI::ExistingFile);
   train->add_option("--server", common.servers,
-                    "reach-server HOST:PORT (repeat to spread sessions); none: start a local one");
+                    "reach-server HOST:PORT, or dns:///NAME:PORT for each address of NAME "
+                    "(repeat to spread sessions); none: start a local one");
   train
       ->add_option("--local-threads", common.local_threads,
                    "BatchStep threads of the local reach-server")
@@ -224,7 +225,8 @@ int main(int argc, char** argv) {
   eval->add_option("--checkpoint", checkpoint, "run or checkpoint directory")->required();
   eval->add_option("--episodes", eval_episodes, "evaluation episodes (default: config, 500)")
       ->check(CLI::PositiveNumber);
-  eval->add_option("--server", common.servers, "reach-server HOST:PORT; none: a local one");
+  eval->add_option("--server", common.servers,
+                   "reach-server HOST:PORT or dns:///NAME:PORT; none: a local one");
   eval->add_option("--seed", common.seed, "evaluation seed (default: the config's)");
   eval->add_option("--local-threads", common.local_threads,
                    "BatchStep threads of the local reach-server")

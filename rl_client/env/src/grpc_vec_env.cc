@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <thread>
 
+#include "reach/agent/server_names.h"
 #include "reach/common/observation_layout.h"
 #include "reach/common/rng.h"
 #include "reach/common/rpc_channel.h"
@@ -82,11 +84,30 @@ void writeColumn(const Flat& f, int col, rl::GoalObservationBatch& out) {
   }
 }
 
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : " ") + item;
+  return out.empty() ? "none" : out;
+}
+
+// The items of a that are not in b (both sorted).
+std::vector<std::string> missingFrom(const std::vector<std::string>& a,
+                                     const std::vector<std::string>& b) {
+  std::vector<std::string> out;
+  std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
 struct ServerLink {
   std::string address;
+  // The dns:/// name's host it came from: TLS verifies the certificate against it (the
+  // address is an IP), unless --tls-server-name says otherwise. Empty: given explicitly.
+  std::string dns_host;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::ReachSim::Stub> stub;
   bool alive = true;  // false once its environments moved elsewhere
+  // false once its name stopped resolving to it: no more sessions are moved there.
+  bool listed = true;
   // The call of the current reset/step, reused between calls.
   v1::BatchStepRequest request;
   v1::BatchStepResponse response;
@@ -112,6 +133,13 @@ struct EnvState {
   Flat obs{};
 };
 
+// A dns:/// entry of config.servers and what it resolved to last.
+struct ResolvedName {
+  DnsName name;
+  std::vector<std::string> addresses;  // sorted
+  std::string last_error;              // of the latest failed re-resolution, logged once
+};
+
 }  // namespace
 
 struct GrpcVecEnv::Impl {
@@ -119,7 +147,10 @@ struct GrpcVecEnv::Impl {
   ActionSpace action_space;
   rl::EnvSpec spec;
   v1::TargetMode mode = v1::TARGET_MODE_WHOLE_TABLE;
-  std::vector<ServerLink> servers;
+  // A deque: links added by re-resolution leave the others (and their calls) in place.
+  std::deque<ServerLink> servers;
+  std::vector<ResolvedName> names;
+  Clock::time_point resolved_at;
   std::vector<EnvState> envs;
   std::vector<std::uint8_t> dropped;
   std::vector<Target> episode_targets;
@@ -148,6 +179,11 @@ struct GrpcVecEnv::Impl {
                                    "and that it names the host or --tls-server-name)"
                                  : "";
   }
+  void addServers();
+  int findServer(const std::string& address) const;
+  void addLink(const std::string& address, const std::string& dns_host);
+  void resolveAgain();
+  void updateName(ResolvedName& n, std::vector<std::string> now);
   void connect(int s);
   void readSpec();
   void createSession(int i);
@@ -191,11 +227,7 @@ GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
   }
   credentials = rpc::channelCredentials(config.security);
 
-  servers.resize(config.servers.size());
-  for (std::size_t s = 0; s < servers.size(); ++s) {
-    servers[s].address = config.servers[s];
-    connect(static_cast<int>(s));
-  }
+  addServers();
   envs.resize(config.num_envs);
   dropped.assign(config.num_envs, 0);
   recreated.assign(config.num_envs, 0);
@@ -217,6 +249,85 @@ GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
   }
 }
 
+// One link per explicit address, one per address of each dns:/// name (in the order of
+// config.servers; an address already linked is not linked twice).
+void GrpcVecEnv::Impl::addServers() {
+  for (const std::string& entry : config.servers) {
+    const auto dns = parseDnsName(entry);
+    if (!dns) {
+      addLink(entry, "");
+      continue;
+    }
+    ResolvedName n{*dns, resolveName(*dns, config.resolve), ""};
+    log(dnsEntry(n.name) + " resolves to " + std::to_string(n.addresses.size()) +
+        " servers: " + joined(n.addresses));
+    for (const auto& address : n.addresses) {
+      if (findServer(address) < 0) addLink(address, dns->host);
+    }
+    names.push_back(std::move(n));
+  }
+  resolved_at = Clock::now();
+}
+
+int GrpcVecEnv::Impl::findServer(const std::string& address) const {
+  for (std::size_t s = 0; s < servers.size(); ++s) {
+    if (servers[s].address == address) return static_cast<int>(s);
+  }
+  return -1;
+}
+
+void GrpcVecEnv::Impl::addLink(const std::string& address, const std::string& dns_host) {
+  ServerLink& link = servers.emplace_back();
+  link.address = address;
+  link.dns_host = dns_host;
+  connect(static_cast<int>(servers.size()) - 1);
+}
+
+// Resolves the dns:/// names again (during a recovery, at most every resolve_every): new
+// addresses become servers that moved sessions can go to; a failed lookup keeps the
+// addresses known so far.
+void GrpcVecEnv::Impl::resolveAgain() {
+  if (names.empty() || Clock::now() - resolved_at < config.reconnect.resolve_every) return;
+  for (auto& n : names) {
+    try {
+      updateName(n, resolveName(n.name, config.resolve));
+      n.last_error.clear();
+    } catch (const std::runtime_error& e) {
+      if (n.last_error != e.what()) {
+        log(std::string(e.what()) + "; keeping its " + std::to_string(n.addresses.size()) +
+            " known servers");
+      }
+      n.last_error = e.what();
+    }
+  }
+  resolved_at = Clock::now();
+}
+
+void GrpcVecEnv::Impl::updateName(ResolvedName& n, std::vector<std::string> now) {
+  if (now == n.addresses) return;
+  const auto added = missingFrom(now, n.addresses);
+  const auto gone = missingFrom(n.addresses, now);
+  log(dnsEntry(n.name) + " now resolves to " + std::to_string(now.size()) +
+      " servers: " + joined(now) + " (new: " + joined(added) + "; gone: " + joined(gone) + ")");
+  for (const auto& address : added) {
+    const int s = findServer(address);
+    if (s < 0) {
+      addLink(address, n.name.host);
+    } else if (!servers[s].dns_host.empty()) {
+      // Back after it had gone from the name (a replacement on the same address): usable
+      // again, on a fresh channel.
+      servers[s].alive = true;
+      servers[s].listed = true;
+      connect(s);
+    }
+  }
+  for (const auto& address : gone) {
+    const int s = findServer(address);
+    if (s >= 0 && !servers[s].dns_host.empty()) servers[s].listed = false;
+  }
+  n.addresses = std::move(now);
+}
+
 void GrpcVecEnv::Impl::connect(int s) {
   grpc::ChannelArguments args;
   // A private subchannel pool: a fresh channel must not inherit a broken connection.
@@ -234,6 +345,9 @@ void GrpcVecEnv::Impl::connect(int s) {
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, static_cast<int>(connect_timeout));
   rpc::applyChannelSettings(config.security, args);
   auto& link = servers[s];
+  if (config.security.tls() && config.security.tls_server_name.empty() && !link.dns_host.empty()) {
+    args.SetSslTargetNameOverride(link.dns_host);
+  }
   link.channel = grpc::CreateCustomChannel(link.address, credentials, args);
   link.stub = v1::ReachSim::NewStub(link.channel);
 }
@@ -417,11 +531,17 @@ void GrpcVecEnv::Impl::resetSync(const std::vector<int>& env_ids) {
 
 void GrpcVecEnv::Impl::moveEnvs(const std::vector<int>& from_servers,
                                 const std::vector<int>& env_ids) {
+  // Servers their names still list first; ones a name dropped only when nothing else is left.
   std::vector<int> targets;
-  for (std::size_t s = 0; s < servers.size(); ++s) {
-    const bool failing = std::find(from_servers.begin(), from_servers.end(), static_cast<int>(s)) !=
-                         from_servers.end();
-    if (servers[s].alive && !failing) targets.push_back(static_cast<int>(s));
+  for (bool listed_only : {true, false}) {
+    for (std::size_t s = 0; s < servers.size(); ++s) {
+      const bool failing = std::find(from_servers.begin(), from_servers.end(),
+                                     static_cast<int>(s)) != from_servers.end();
+      if (servers[s].alive && !failing && (servers[s].listed || !listed_only)) {
+        targets.push_back(static_cast<int>(s));
+      }
+    }
+    if (!targets.empty()) break;
   }
   if (targets.empty()) return;  // nowhere to go: keep retrying the same servers
   for (int s : from_servers) {
@@ -455,6 +575,7 @@ std::vector<int> GrpcVecEnv::Impl::recover(int failed, const RpcError& why) {
   for (;;) {
     std::this_thread::sleep_for(backoff);
     backoff = std::min(backoff * 2, config.reconnect.max_backoff);
+    resolveAgain();
     for (int s : failing) connect(s);
     try {
       for (int i : affected) {
@@ -654,6 +775,11 @@ std::size_t GrpcVecEnv::pendingTargets() const { return impl_->queued_targets.si
 std::optional<BaseExclusion> GrpcVecEnv::baseExclusion() const { return impl_->base_exclusion; }
 std::span<const Target> GrpcVecEnv::episodeTargets() const { return impl_->episode_targets; }
 std::span<const int> GrpcVecEnv::envServers() const { return impl_->env_servers; }
+std::vector<std::string> GrpcVecEnv::serverAddresses() const {
+  std::vector<std::string> out;
+  for (const auto& link : impl_->servers) out.push_back(link.address);
+  return out;
+}
 const ActionSpace& GrpcVecEnv::actionSpace() const { return impl_->action_space; }
 const GrpcEnvStats& GrpcVecEnv::stats() const { return impl_->stats; }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "reach/agent/server_names.h"
 #include "reach/common/rpc_security.h"
 #include "reach/rl/reward.h"
 
@@ -27,6 +28,9 @@ struct ReconnectPolicy {
   std::chrono::milliseconds failover_after{5000};
   // No server answered for this long: the env throws.
   std::chrono::milliseconds give_up_after{30000};
+  // While recovering, dns:/// names are resolved again at most this often, so that
+  // replicas that appeared since (replacement pods, scale-up) can take the sessions.
+  std::chrono::milliseconds resolve_every{1000};
 };
 
 // Deadlines per call. A call that misses its deadline counts as a failed server (reconnect,
@@ -41,7 +45,11 @@ struct CallDeadlines {
 };
 
 struct GrpcEnvConfig {
-  std::vector<std::string> servers;  // "host:port"; sessions are spread round robin
+  // "host:port" as given, or dns:///NAME:PORT for one server per address of NAME
+  // (server_names.h); sessions are spread round robin over the resulting servers.
+  std::vector<std::string> servers;
+  // How dns:/// names resolve; empty: the system resolver (resolveSystem). Tests set it.
+  NameResolver resolve;
   int num_envs = 1;
   std::string action_space = "A3";
   // Steps per episode; an episode terminates early on success.

@@ -1,8 +1,9 @@
 #pragma once
 // The Reach task over gRPC as a VecGoalEnv: one reach-server session per environment,
-// spread over one or more servers; every reset and step is one BatchStep call per server,
-// the servers called in parallel. Survives server restarts: the sessions are recreated
-// (on the remaining servers if one stays gone) and the episodes that were in flight are
+// spread over one or more servers (a dns:/// name counts as each of its addresses); every
+// reset and step is one BatchStep call per server, the servers called in parallel. Survives
+// server restarts: the sessions are recreated (on the remaining servers, or on addresses the
+// names gained meanwhile, if one stays gone) and the episodes that were in flight are
 // reported as dropped. gRPC stays behind the pimpl.
 #include <cstdint>
 #include <memory>
@@ -50,8 +51,11 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   std::optional<BaseExclusion> baseExclusion() const;
   // The target of each env's current episode.
   std::span<const Target> episodeTargets() const;
-  // The server (index into config.servers) each env's session lives on now.
+  // The server (index into serverAddresses()) each env's session lives on now.
   std::span<const int> envServers() const;
+  // One address per server: config.servers with each dns:/// name replaced by its
+  // addresses (sorted), then addresses such names gained during recoveries.
+  std::vector<std::string> serverAddresses() const;
   const ActionSpace& actionSpace() const;
   const GrpcEnvStats& stats() const;
 
