@@ -6,20 +6,18 @@
 # `reach-agent report` (ours mean ± std over the seeds beside the paper's numbers).
 #
 # A benchmark, not a CI test. Cost: the 20 experiments train 258,000 episodes per seed
-# (TD3 A1 4 x 10,000, A2 30,000, A3 60,000, custom TD3 25,000 + its evaluations, SAC A1
-# 4 x 5,000, A2 17,000, A3 18,000, default 18,000, DDPG 3 x 10,000) (774,000 for 3
-# seeds) and a 500-episode evaluation per run. Measured on the 2-core dev machine (shared
-# with other builds, seed 1, --jobs 1): 430-510 episodes/s for the rows with 0.5 updates per
-# episode (td3_a1_dense_her 10,000 in 23 s, sac_a2_dense_noher 4,000 in 8 s,
-# sac_a3_sparse_her 18,000 in 39 s) and 300/s for default.yaml (18,000 in 60 s). That gives
-# about 10-11 min per seed and 30-35 min for the whole table with 3 seeds.
+# (TD3 A1 4 x 10,000, A2 30,000, A3 60,000, custom TD3 25,000, SAC A1 4 x 5,000, A2 17,000,
+# A3 18,000, default 18,000, DDPG 3 x 10,000), all at 5 updates per episode, and a
+# 500-episode evaluation per run. Measured on the 2-core dev machine (shared with builds,
+# --jobs 1): about 31 min for the whole table with 3 seeds (default 48-62 s, TD3 A3 2.7 min
+# per run); the table is in docs/reproduction.md.
 # Interrupted? Run it again: finished runs (eval/eval.json present) are skipped and a run
 # with a checkpoint resumes from it.
 #
 # Usage: scripts/reproduce.sh [build-dir] [--seeds "1 2 3"] [--only REGEX] [--jobs N]
 #   --only REGEX  experiments whose name matches (grep -E), e.g. '^td3_a1_'
 #   --jobs N      runs at the same time (default 1); the local servers' threads are split
-#                 between them (2 cores in all)
+#                 between them
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build"
@@ -44,8 +42,14 @@ case "$jobs" in '' | *[!0-9]* | 0) echo "reproduce: --jobs needs a positive numb
 agent="$build/bin/reach-agent"
 runs="$root/runs/reproduce"
 mkdir -p "$runs"
-threads=$((2 / jobs))
-[ "$threads" -ge 1 ] || threads=1
+# One job: reach-agent's default (a local server on all cores but one, the learner on the
+# last). Several: the cores are split between the jobs' servers.
+threads_arg=()
+if [ "$jobs" -gt 1 ]; then
+  threads=$(($(nproc) / jobs))
+  [ "$threads" -ge 1 ] || threads=1
+  threads_arg=(--local-threads "$threads")
+fi
 
 run_one() {  # name seed
   local name="$1" seed="$2"
@@ -55,7 +59,7 @@ run_one() {  # name seed
   mkdir -p "$out"
   local t0=$SECONDS
   if "$agent" train --config "$root/rl_client/experiments/$name.yaml" --out "$out" \
-    --seed "$seed" --local-threads "$threads" "${resume[@]}" >"$out/train.log" 2>&1; then
+    --seed "$seed" "${threads_arg[@]}" "${resume[@]}" >"$out/train.log" 2>&1; then
     echo "reproduce: $name seed $seed done in $((SECONDS - t0)) s"
   else
     echo "reproduce: $name seed $seed FAILED (see $out/train.log)" >&2

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <thread>
 
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/checkpoint_evaluation.h"
@@ -31,9 +33,10 @@ struct CommonArgs {
   std::vector<std::string> servers;
   std::optional<std::uint64_t> seed;
   std::string out;
-  // The learner needs a few percent of a core (measured): by default the local server's
-  // BatchStep pool gets both cores of the 2-core machine.
-  int local_threads = 2;
+  // Unset: training leaves one core to the learner, which trains while the server steps
+  // (2 cores: 42 s for the default job against 47 s with a 2-thread server); evaluation
+  // gives the server every core.
+  std::optional<int> local_threads;
   reach::rpc::ClientSecurity security;  // for --server; the token is read after parsing
   std::string token_file;
 };
@@ -71,6 +74,12 @@ struct Servers {
   std::optional<reach::LocalReachServer> local;
   std::vector<std::string> addresses;
 };
+
+enum Use { kTraining, kEvaluation };
+int localThreads(Use use) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return use == kTraining ? std::max(1, cores - 1) : cores;
+}
 
 Servers connect(const std::vector<std::string>& given, int local_threads) {
   Servers s;
@@ -139,7 +148,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   }
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
-  Servers servers = connect(c.servers, c.local_threads);
+  Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kTraining)));
   ReachEnvProvider envs(servers.addresses, c.security);
   TrainOptions o;
   o.out_dir = out;
@@ -172,7 +181,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
 
 int runEval(const std::string& checkpoint, std::optional<int> episodes, const CommonArgs& c) {
   using namespace reach::agent;
-  Servers servers = connect(c.servers, c.local_threads);
+  Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kEvaluation)));
   ReachEnvProvider envs(servers.addresses, c.security);
   EvalOptions e;
   e.out_dir = c.out;
@@ -208,7 +217,7 @@ int main(int argc, char** argv) {
                     "(repeat to spread sessions); none: start a local one");
   train
       ->add_option("--local-threads", common.local_threads,
-                   "BatchStep threads of the local reach-server")
+                   "BatchStep threads of the local reach-server (default: cores - 1)")
       ->check(CLI::Range(1, 256));
   train->add_option("--out", common.out, "run directory (default runs/<config name>)");
   train->add_flag("--resume", targs.resume, "continue from the run directory's checkpoint");
@@ -229,7 +238,7 @@ int main(int argc, char** argv) {
                    "reach-server HOST:PORT or dns:///NAME:PORT; none: a local one");
   eval->add_option("--seed", common.seed, "evaluation seed (default: the config's)");
   eval->add_option("--local-threads", common.local_threads,
-                   "BatchStep threads of the local reach-server")
+                   "BatchStep threads of the local reach-server (default: cores - 1)")
       ->check(CLI::Range(1, 256));
   eval->add_option("--out", common.out, "report directory (default <run>/eval)");
   addSecurityOptions(*eval, common);
