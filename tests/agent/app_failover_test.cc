@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -82,17 +83,16 @@ FailoverRun trainAndKill(const std::vector<std::string>& servers, const std::str
     kill();
   });
   testing::internal::CaptureStderr();
+  std::exception_ptr error;
   try {
     run.outcome = train(c, kRun, envs, o);
   } catch (...) {
-    done = true;
-    killer.join();
-    run.log = testing::internal::GetCapturedStderr();
-    throw;
+    error = std::current_exception();
   }
   done = true;
   killer.join();
   run.log = testing::internal::GetCapturedStderr();
+  if (error) std::rethrow_exception(error);
   EXPECT_EQ(lastLoggedEpisode(out / "metrics.csv"), 3000) << "every 100th episode is logged";
   return run;
 }

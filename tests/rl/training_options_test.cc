@@ -92,6 +92,13 @@ TEST(FilteredCloning, SacWithCloningSolvesTheSparseToyArm) {
   EXPECT_GE(success[1], 0.7);
 }
 
+TEST(FilteredCloning, Td3RejectsItInsteadOfIgnoringIt) {
+  auto c = toyConfig();
+  c.bc_weight = 1.0;
+  EXPECT_THROW(Td3{c}, std::invalid_argument);
+  EXPECT_THROW(makeDdpg(c), std::invalid_argument);
+}
+
 TEST(LearningRateScale, ZeroFreezesEveryNetwork) {
   for (bool sac : {false, true}) {
     auto c = toyConfig();

@@ -88,15 +88,12 @@ void Sac::updateActorAndAlpha(const Batch& batch) {
 }
 
 // The cloning term acts on the noise-free action tanh(mean), the one evaluation uses; the
-// filter compares min_i Q_i of the replayed action with that of the sampled policy action.
+// Q filter compares min_i Q_i of the replayed action (kept by update()) with that of the
+// sampled policy action, which the critics evaluated last. The success filter compares the
+// reward with q_policy_, which then stays 0: reward > 0 exactly when a sample succeeded.
 void Sac::addCloningGrad(const Batch& batch) {
   const int b = batch.size;
-  if (config_.bc_success_filter) {  // reward > 0 exactly when the sample succeeded
-    q_data_.leftCols(b) = batch.reward.head(b).transpose();
-    q_policy_.leftCols(b).setZero();
-  } else {
-    critics_.lastMinQ(b, q_policy_.leftCols(b));
-  }
+  if (!config_.bc_success_filter) critics_.lastMinQ(b, q_policy_.leftCols(b));
   head_.mode<Real>(actor_.output(b), mode_.leftCols(b));
   auto d_mode = d_mode_.leftCols(b);
   d_mode.setZero();
@@ -113,7 +110,11 @@ void Sac::update(const Batch& batch) {
   const int b = batch.size;
   computeTargets(batch);
   critics_.fit(state_.leftCols(b), batch.action.leftCols(b), y_, b);
-  if (config_.bc_weight > 0) critics_.lastMinQ(b, q_data_.leftCols(b));
+  if (config_.bc_weight > 0 && config_.bc_success_filter) {
+    q_data_.leftCols(b) = batch.reward.head(b).transpose();
+  } else if (config_.bc_weight > 0) {
+    critics_.lastMinQ(b, q_data_.leftCols(b));  // Q of the replayed actions, before the actor
+  }
   updateActorAndAlpha(batch);
   critics_.polyak(static_cast<Real>(config_.tau));
 }

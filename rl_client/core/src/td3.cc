@@ -1,6 +1,7 @@
 #include "reach/rl/td3.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace reach::rl {
 
@@ -12,6 +13,11 @@ Td3::Td3(const OffPolicyConfig& c)
       critics_(c.twin_critics ? 2 : 1, inputDim(), c.action_dim, c.hidden, c.batch_size,
                c.critic_lr),
       y_(VecR::Zero(c.batch_size)) {
+  // The cloning term is SAC's (sac.cc): say so rather than ignore the setting.
+  if (c.bc_weight > 0) {
+    throw std::invalid_argument(
+        "bc_weight: cloning of replayed actions is implemented for SAC only");
+  }
   actor_.init(rng_);
   actor_target_.copyParamsFrom(actor_);
   actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});

@@ -41,8 +41,9 @@ struct OffPolicyConfig {
   RewardFunction reward;
   std::uint64_t seed = 0;
 
-  // Cloning of replayed actions (hindsight_bc.h); 0 turns it off. The filter keeps samples
-  // whose action the critics rate above the policy's (Q filter), or every successful one.
+  // Cloning of replayed actions (hindsight_bc.h; SAC only, TD3/DDPG reject it); 0: off. The filter
+  // keeps samples whose action the critics rate above the policy's (Q filter), or every successful
+  // one.
   double bc_weight = 0.0;
   bool bc_success_filter = false;
 
