@@ -3,17 +3,25 @@
 # schedule: 40 episodes every 500 steps, lower when 75 % succeed; ~1400 evaluation episodes
 # on top of the 18000 training ones, no training data from them).
 # Aim (the paper's best row): avg d <= 0.021 m, >= 0.932 success at 5 cm, >= 0.816 at 3 cm.
-# Beyond the paper: Q-filtered cloning of replayed actions (bc_weight; rl/hindsight_bc.h).
-# A hindsight-relabelled transition is an exact demonstration (that action reaches that
-# goal); where the critics rate it above the policy's own action the actor is pulled toward
-# it. Without it the actor stays on the inverse-kinematics branch it started on and seeds
-# leave the region beside the base (x > 0.2, y > 0.25: wrist turned sideways) unlearnt.
-# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0226/0.0258/0.0249 m,
-# 5 cm 0.946/0.930/0.912, 3 cm 0.834/0.768/0.786, 2 cm 0.654/0.542/0.586; 42-49 s of
-# training. Without cloning (sac_a3_sparse_her.yaml's recipe) seeds 1/2: 0.0242/0.0354 m.
-# The paper's best row (0.021 m, 0.932, 0.816) is matched at 5 cm on average, not on every
-# seed, and not in avg d: sparse rewards leave no gradient inside the 2 cm threshold (bulk
-# error ~1.7 cm), and lower thresholds collapse the sparse critic (1 cm floor: 0.036 m).
+# Beyond the paper, three additions that all keep the sparse reward:
+# - Q-filtered cloning of replayed actions (bc_weight; rl/hindsight_bc.h). A
+#   hindsight-relabelled transition is an exact demonstration (that action reaches that goal);
+#   where the critics rate it above the policy's own action the actor is pulled toward it.
+#   Without it the actor stays on the inverse-kinematics branch it started on and seeds leave
+#   the region beside the base (x > 0.2, y > 0.25: wrist turned sideways) unlearnt.
+# - Tolerance relabelling (her.tolerance_*; rl/her.h): half the samples get a looser
+#   threshold (1-8x the current one, log-uniform) and the critics see each sample's
+#   threshold. Once the curriculum is at 2 cm a target missed by 10 cm has no gradient at
+#   that threshold; at a looser one it has, and the critic learns both from the same data.
+# - A Polyak average of the actor gives the deterministic actions (policy_average;
+#   rl/policy_average.h): the live actor jitters from batch to batch by about a centimetre.
+# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0170/0.0188/0.0204 m,
+# 5 cm 0.964/0.956/0.924, 3 cm 0.894/0.830/0.824, 10 cm 0.994/0.998/0.992; 41-46 s of training.
+# Steps (seeds 1/2/3, avg d in m): cloning only 0.0226/0.0258/0.0249; + average
+# 0.0180/0.0227/0.0234; + tolerance relabelling (this file) as above. Without any of them
+# (sac_a3_sparse_her.yaml's recipe) seeds 1/2: 0.0242/0.0354 m.
+# The bulk error is still ~1 cm: a 2 cm sparse threshold gives no gradient inside it, and
+# lower thresholds collapse the sparse critic (1 cm floor: 0.036 m, measured with cloning only).
 # gamma and tau have no effect: every episode is one terminal step, so targets are r.
 # About 2 % of the eval targets (r > 0.92 m from the shoulder) cannot be reached within
 # 1-2 cm without the arm hitting the table.
@@ -40,9 +48,12 @@ hyperparameters:
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   entropy_coef: 0.007 # the paper's fixed coefficient
   bc_weight: 1.0      # Q-filtered cloning of replayed actions (see above)
+  policy_average: 0.002  # deterministic actions from a Polyak average of the actor (see above)
 her:
   strategy: future
   k: 4
+  tolerance_fraction: 0.5  # half the samples get a looser threshold, up to 8x (see above)
+  tolerance_scale: 8
 curriculum:
   type: evaluation
   start: 0.20

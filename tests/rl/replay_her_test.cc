@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "reach/rl/her.h"
@@ -159,6 +160,68 @@ TEST(Her, TerminationFollowsTheRelabelledGoalWhenEpisodesEndOnSuccess) {
   sampler.sample(rb, 1000, rng, batch);
   for (int j = 0; j < 1000; ++j) {
     EXPECT_EQ(batch.terminated(j), batch.reward(j)) << "terminal exactly when the goal is hit";
+  }
+}
+
+// One-step episodes whose achieved goal misses the desired one by x = id / 100 m.
+ReplayBuffer missesBy(int count) {
+  ReplayBuffer rb(kDims, count);
+  for (int id = 0; id < count; ++id) {
+    EpisodeBuffer ep(kDims);
+    VecR o(3), ag(2), dg(2), a(1);
+    o << id, 0, 0;
+    ag << 0, 0;
+    dg << id / 100.0f, 0;
+    a << 0;
+    ep.append(o, ag, dg, a, 0.0f, o, ag, true, false);
+    rb.addEpisode(ep);
+  }
+  return rb;
+}
+
+TEST(Her, ToleranceRelabellingDrawsLooserThresholdsAndRewardsFollowThem) {
+  const ReplayBuffer rb = missesBy(100);
+  HerConfig cfg;
+  cfg.strategy = HerStrategy::kNone;
+  cfg.tolerance_fraction = 0.5;
+  cfg.tolerance_scale = 8.0;
+  HerSampler sampler(cfg, {RewardType::kSparse, 0.05});
+  constexpr int kN = 20000;
+  Batch batch(kDims, kN);
+  Rng rng(7);
+  sampler.sample(rb, kN, rng, batch);
+  int kept = 0;
+  double log_sum = 0;
+  for (int j = 0; j < kN; ++j) {
+    const float tau = batch.tolerance(j);
+    const float d = batch.goal(0, j);
+    EXPECT_EQ(batch.reward(j), d < tau ? 1.0f : 0.0f) << "d " << d << " tau " << tau;
+    ASSERT_GE(tau, 0.05f * (1 - 1e-6f));
+    ASSERT_LE(tau, 0.4f * (1 + 1e-6f));
+    if (tau == 0.05f) {
+      ++kept;
+      continue;
+    }
+    log_sum += std::log(tau / 0.05);
+  }
+  EXPECT_NEAR(kept / double(kN), 0.5, 0.02);
+  // log-uniform on [1, 8]: the mean of log(scale) is log(8) / 2.
+  EXPECT_NEAR(log_sum / (kN - kept), std::log(8.0) / 2, 0.03);
+}
+
+TEST(Her, ToleranceRelabellingKeepsHindsightGoalsSuccessful) {
+  ReplayBuffer rb(kDims, 32);
+  for (int id = 0; id < 32; ++id) rb.addEpisode(makeEpisode(id, 1));
+  HerConfig cfg;
+  cfg.tolerance_fraction = 1.0;
+  HerSampler sampler(cfg, {RewardType::kDense, 0.02});
+  Batch batch(kDims, 500);
+  Rng rng(8);
+  sampler.sample(rb, 500, rng, batch);
+  for (int j = 0; j < 500; ++j) {
+    const float d = (batch.goal.col(j) - batch.next_achieved.col(j)).norm();
+    EXPECT_EQ(batch.reward(j), batch.relabelled(j) > 0 ? 1.0f : -d);
+    EXPECT_GT(batch.tolerance(j), 0.02f * (1 - 1e-6f));
   }
 }
 

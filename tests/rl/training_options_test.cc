@@ -68,6 +68,11 @@ OffPolicyConfig toyConfig() {
   return c;
 }
 
+std::unique_ptr<OffPolicyAgent> makeAgent(bool sac, const OffPolicyConfig& c) {
+  if (sac) return std::make_unique<Sac>(c);
+  return std::make_unique<Td3>(c);
+}
+
 // Sparse reward, one-step episodes, HER: with cloning SAC must still solve the toy arm, and
 // the term must change the run (it is really applied). The toy arm has one inverse branch,
 // so cloning has nothing to gain here (0.815 with, 0.925 without on this seed); its gain is
@@ -103,12 +108,7 @@ TEST(LearningRateScale, ZeroFreezesEveryNetwork) {
   for (bool sac : {false, true}) {
     auto c = toyConfig();
     c.tau = 0.0;  // targets stay put, so every parameter must be frozen at lr 0
-    std::unique_ptr<OffPolicyAgent> agent;
-    if (sac) {
-      agent = std::make_unique<Sac>(c);
-    } else {
-      agent = std::make_unique<Td3>(c);
-    }
+    auto agent = makeAgent(sac, c);
     auto env = makeEnv(2, 3);
     agent->learn(*env, 400);  // fills the replay and trains at full rate
     const Vec<double> before = agent->parameterVector();
@@ -139,6 +139,64 @@ TEST(RandomActions, FractionOneMakesSacExploreUniformly) {
   MatR modes;
   agent.act(obs, true, modes);  // noise-free actions never are random
   EXPECT_LT((modes.colwise() - modes.col(0)).norm(), 1e-5);
+}
+
+// The average only changes which network gives deterministic actions: training is the same
+// run, factor 1 tracks the live actor exactly, and a checkpoint keeps the average.
+TEST(PolicyAverage, ChangesDeterministicActionsOnly) {
+  GoalObservationBatch obs;
+  obs.resize(EnvSpec{6, 2, 2, 1}, 16);
+  Rng rng(3);
+  for (Eigen::Index i = 0; i < obs.observation.size(); ++i)
+    obs.observation.data()[i] = rng.uniform();
+  obs.achieved_goal.setZero();
+  obs.desired_goal = obs.observation.middleRows(2, 2);
+  for (bool sac : {false, true}) {
+    MatR modes[3];
+    Vec<double> live[3];
+    const double factors[3] = {0.0, 1.0, 0.01};
+    for (int run = 0; run < 3; ++run) {
+      auto c = toyConfig();
+      c.policy_average = factors[run];
+      auto agent = makeAgent(sac, c);
+      auto env = makeEnv(2, 3);
+      agent->learn(*env, 500);
+      agent->act(obs, true, modes[run]);
+      const Vec<double> p = agent->parameterVector();  // the average's come last
+      live[run] = run == 0 ? p : Vec<double>(p.head(live[0].size()));
+      if (run == 2) {
+        const std::string path = ::testing::TempDir() + "/policy_average.ckpt";
+        agent->save(path);
+        auto loaded = makeAgent(sac, c);
+        loaded->load(path);
+        MatR again;
+        loaded->act(obs, true, again);
+        EXPECT_EQ(again, modes[2]) << "the checkpoint restores the average";
+      }
+    }
+    const char* name = sac ? "sac" : "td3";
+    EXPECT_EQ(modes[0], modes[1]) << name << ": factor 1 is the live actor";
+    EXPECT_GT((modes[2] - modes[0]).norm(), 1e-3) << name << ": factor 0.01 lags it";
+    EXPECT_EQ(live[0], live[2]) << name << ": the live networks train the same";
+  }
+}
+
+// Tolerance relabelling (rl/her.h): the critics get the threshold as one more input and SAC
+// still solves the sparse toy arm with it.
+TEST(ToleranceRelabelling, CriticsSeeTheThresholdAndSacStillSolvesTheToyArm) {
+  auto c = toyConfig();
+  c.gradient_steps = 4;
+  Sac plain(c);
+  c.her.tolerance_fraction = 0.5;
+  Sac agent(c);
+  // Two critics and their targets, each with one weight more per first-layer unit.
+  EXPECT_EQ(agent.parameterVector().size() - plain.parameterVector().size(), 4 * c.hidden[0]);
+  auto env = makeEnv(4, 5);
+  auto eval_env = makeEnv(8, 1000);
+  agent.learn(*env, 6000);
+  const double success = agent.evaluate(*eval_env, 200).success_rate;
+  std::printf("sparse toy arm with tolerance relabelling: success %.3f\n", success);
+  EXPECT_GE(success, 0.75);
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.overlap_collection = hp.overlap_collection;
   a.bc_weight = hp.bc_weight;
   a.bc_success_filter = hp.bc_filter == "success";
+  a.policy_average = hp.policy_average;
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;
@@ -49,6 +50,8 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   if (!strategy) throw std::invalid_argument("unknown HER strategy " + c.her.strategy);
   a.her.strategy = *strategy;
   a.her.k = c.her.k;
+  a.her.tolerance_fraction = c.her.tolerance_fraction;
+  a.her.tolerance_scale = c.her.tolerance_scale;
   a.her.goal_offset_in_obs = goal_offset_in_obs;
   // Several tries: an episode ends on success, so relabelled goals must recompute it.
   a.her.terminate_on_success = c.max_tries > 1;

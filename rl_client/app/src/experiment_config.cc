@@ -100,6 +100,9 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
   s.get<bool>("normalize", hp.normalize);
   s.get<bool>("overlap_collection", hp.overlap_collection);
   s.get<double>("bc_weight", hp.bc_weight, nonneg, ">= 0");
+  s.get<double>(
+      "policy_average", hp.policy_average, [](const double& v) { return v >= 0 && v <= 1; },
+      "in [0, 1] (0: off)");
   s.get<std::string>(
       "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
       "q or success");
@@ -138,6 +141,12 @@ void parseHer(Section s, HerSettings& her) {
       "none, future, final or episode");
   s.get<int>(
       "k", her.k, [](const int& v) { return v >= 0 && v <= 64; }, "in 0..64");
+  s.get<double>(
+      "tolerance_fraction", her.tolerance_fraction,
+      [](const double& v) { return v >= 0 && v <= 1; }, "in [0, 1] (0: off)");
+  s.get<double>(
+      "tolerance_scale", her.tolerance_scale, [](const double& v) { return v >= 1 && v <= 100; },
+      "in [1, 100]");
   s.rejectUnknown();
 }
 

@@ -1,5 +1,6 @@
 #include "reach/rl/her.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace reach::rl {
@@ -20,7 +21,8 @@ Batch::Batch(TransitionDims d, int max_batch)
       next_achieved(MatR::Zero(d.goal, max_batch)),
       reward(VecR::Zero(max_batch)),
       terminated(VecR::Zero(max_batch)),
-      relabelled(VecR::Zero(max_batch)) {}
+      relabelled(VecR::Zero(max_batch)),
+      tolerance(VecR::Zero(max_batch)) {}
 
 // Slot whose next achieved goal becomes the new desired goal of slot i.
 int HerSampler::relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const {
@@ -37,6 +39,16 @@ int HerSampler::relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const
       break;
   }
   return i;
+}
+
+// Log-uniform: as many relabelled thresholds per doubling of tau.
+void HerSampler::drawTolerances(int n, Rng& rng, Batch& out) const {
+  const double log_scale = std::log(config_.tolerance_scale);
+  for (int j = 0; j < n; ++j) {
+    const bool relabel = rng.uniform() < config_.tolerance_fraction;
+    const double s = relabel ? std::exp(rng.uniform(0.0, log_scale)) : 1.0;
+    out.tolerance(j) = static_cast<Real>(reward_.threshold * s);
+  }
 }
 
 void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out) const {
@@ -73,6 +85,12 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
     }
   }
   out.size = n;
+  if (config_.tolerance_fraction > 0) {
+    drawTolerances(n, rng, out);
+    reward_.compute(out.next_achieved.leftCols(n), out.goal.leftCols(n), out.reward.data(), nullptr,
+                    out.tolerance.data());
+    return;
+  }
   if (her || config_.recompute_all_rewards) {
     if (config_.recompute_all_rewards) {
       reward_.compute(out.next_achieved.leftCols(n), out.goal.leftCols(n), out.reward.data());

@@ -29,8 +29,8 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
   }
-  state_ = MatR::Zero(inputDim(), config.batch_size);
-  next_state_nt_ = MatR::Zero(inputDim(), config.batch_size);
+  state_ = MatR::Zero(criticStateDim(), config.batch_size);
+  next_state_nt_ = MatR::Zero(criticStateDim(), config.batch_size);
   nt_obs_ = MatR::Zero(config.obs_dim, config.batch_size);
   nt_goal_ = MatR::Zero(config.goal_dim, config.batch_size);
   act_input_ = MatR::Zero(inputDim(), config.max_act_batch);
@@ -41,10 +41,10 @@ void OffPolicyAgent::normalizeInto(const ConstMatRef<Real>& obs, const ConstMatR
                                    MatRef<Real> out) const {
   if (config_.normalize) {
     obs_norm_.normalize(obs, out.topRows(config_.obs_dim));
-    goal_norm_.normalize(goal, out.bottomRows(config_.goal_dim));
+    goal_norm_.normalize(goal, out.middleRows(config_.obs_dim, config_.goal_dim));
   } else {
     out.topRows(config_.obs_dim) = obs;
-    out.bottomRows(config_.goal_dim) = goal;
+    out.middleRows(config_.obs_dim, config_.goal_dim) = goal;
   }
 }
 
@@ -58,7 +58,14 @@ int OffPolicyAgent::gatherNonTerminal(const Batch& batch) {
     nt_obs_.col(k) = batch.next_obs.col(nonterminal_[k]);
     nt_goal_.col(k) = batch.goal.col(nonterminal_[k]);
   }
-  if (n > 0) normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n), next_state_nt_.leftCols(n));
+  if (n == 0) return 0;
+  normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n),
+                next_state_nt_.topRows(inputDim()).leftCols(n));
+  if (criticStateDim() > inputDim()) {
+    for (int k = 0; k < n; ++k) {
+      next_state_nt_(inputDim(), k) = toleranceFeature(batch.tolerance(nonterminal_[k]));
+    }
+  }
   return n;
 }
 
@@ -78,7 +85,12 @@ void OffPolicyAgent::train(int updates) {
   const int b = config_.batch_size;
   for (int u = 0; u < updates; ++u) {
     sampler_.sample(replay_, b, rng_, batch_);
-    normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b), state_.leftCols(b));
+    normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b),
+                  state_.topRows(inputDim()).leftCols(b));
+    if (criticStateDim() > inputDim()) {
+      state_.row(inputDim()).head(b) =
+          batch_.tolerance.head(b).unaryExpr(&toleranceFeature).transpose();
+    }
     update(batch_);
     ++updates_;
   }

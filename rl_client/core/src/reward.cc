@@ -36,11 +36,30 @@ double RewardFunction::operator()(double d) const {
   return 0.0;
 }
 
+namespace {
+
+// r holds distances on entry, rewards on return; tau per sample.
+void computeEach(RewardType type, const Eigen::Map<const VecR>& tau, Eigen::Map<VecR>& r,
+                 Real* success) {
+  const Eigen::Index n = r.size();
+  if (success) Eigen::Map<VecR>(success, n) = (r.array() < tau.array()).cast<Real>();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const RewardFunction one{type, tau(j)};
+    r(j) = static_cast<Real>(one(r(j)));
+  }
+}
+
+}  // namespace
+
 void RewardFunction::compute(const ConstMatRef<Real>& achieved, const ConstMatRef<Real>& desired,
-                             Real* rewards, Real* success) const {
+                             Real* rewards, Real* success, const Real* thresholds) const {
   const Eigen::Index n = achieved.cols();
   Eigen::Map<VecR> r(rewards, n);
   r = (achieved - desired).colwise().norm().transpose();
+  if (thresholds) {
+    computeEach(type, Eigen::Map<const VecR>(thresholds, n), r, success);
+    return;
+  }
   const Real tau = static_cast<Real>(threshold);
   if (success) Eigen::Map<VecR>(success, n) = (r.array() < tau).cast<Real>();
   switch (type) {

@@ -11,9 +11,11 @@ Sac::Sac(const OffPolicyConfig& c)
     : OffPolicyAgent("sac", c),
       actor_(mlpWidths(inputDim(), c.hidden, 2 * c.action_dim), Activation::kRelu,
              Activation::kIdentity, std::max(c.batch_size, c.max_act_batch)),
-      critics_(2, inputDim(), c.action_dim, c.hidden, c.batch_size, c.critic_lr) {
+      critics_(2, criticStateDim(), c.action_dim, c.hidden, c.batch_size, c.critic_lr),
+      average_(actor_, c.policy_average) {
   const int max_b = std::max(c.batch_size, c.max_act_batch);
   actor_.init(rng_);
+  average_.reset(actor_);
   actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});
   critics_.init(rng_);
   log_alpha_ = static_cast<Real>(std::log(c.fixed_alpha.value_or(c.initial_alpha)));
@@ -38,11 +40,13 @@ void Sac::drawNoise(int n) {
 
 void Sac::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) {
   const int n = static_cast<int>(input.cols());
-  actor_.forward(input);
   if (deterministic) {
-    head_.mode<Real>(actor_.output(n), out);
+    Mlp<Real>& net = average_.deterministic(actor_);
+    net.forward(input);
+    head_.mode<Real>(net.output(n), out);
     return;
   }
+  actor_.forward(input);
   drawNoise(n);
   head_.sample<Real>(actor_.output(n), eps_.leftCols(n), out, logp_.leftCols(n));
   for (int j = 0; j < n; ++j) maybeRandomAction(out.col(j));
@@ -55,11 +59,11 @@ void Sac::computeTargets(const Batch& batch) {
   y_.head(b) = batch.reward.head(b);
   const int n = gatherNonTerminal(batch);
   if (n == 0) return;
-  actor_.forward(next_state_nt_.leftCols(n));
+  actor_.forward(actorNextState(n));
   drawNoise(n);
   head_.sample<Real>(actor_.output(n), eps_.leftCols(n), critics_.targetAction(n),
                      logp_.leftCols(n));
-  const auto q = critics_.minTarget(next_state_nt_.leftCols(n));
+  const auto q = critics_.minTarget(criticNextState(n));
   const Real gamma = static_cast<Real>(config_.gamma);
   const Real alpha = std::exp(log_alpha_);
   for (int k = 0; k < n; ++k) y_(nonterminal_[k]) += gamma * (q(0, k) - alpha * logp_(0, k));
@@ -69,10 +73,10 @@ void Sac::computeTargets(const Batch& batch) {
 // Alpha: minimise -log_alpha * mean(log pi + target_entropy) (SB3's form).
 void Sac::updateActorAndAlpha(const Batch& batch) {
   const int b = batch.size;
-  actor_.forward(state_.leftCols(b));
+  actor_.forward(actorState(b));
   drawNoise(b);
   head_.sample<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), logp_.leftCols(b));
-  const auto d_action = critics_.minActionGrad(state_.leftCols(b), action_.leftCols(b));
+  const auto d_action = critics_.minActionGrad(criticState(b), action_.leftCols(b));
   const Real alpha = std::exp(log_alpha_);
   d_logp_.leftCols(b).setConstant(alpha / static_cast<Real>(b));
   head_.backward<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), d_action,
@@ -81,6 +85,7 @@ void Sac::updateActorAndAlpha(const Batch& batch) {
   actor_.zeroGrad();
   actor_.backward(b, true, false);
   actor_opt_.step();
+  average_.update(actor_);
   if (!config_.fixed_alpha) {
     log_alpha_grad_ = -static_cast<Real>(logp_.leftCols(b).mean() + target_entropy_);
     alpha_opt_.step();
@@ -109,7 +114,7 @@ void Sac::addCloningGrad(const Batch& batch) {
 void Sac::update(const Batch& batch) {
   const int b = batch.size;
   computeTargets(batch);
-  critics_.fit(state_.leftCols(b), batch.action.leftCols(b), y_, b);
+  critics_.fit(criticState(b), batch.action.leftCols(b), y_, b);
   if (config_.bc_weight > 0 && config_.bc_success_filter) {
     q_data_.leftCols(b) = batch.reward.head(b).transpose();
   } else if (config_.bc_weight > 0) {
@@ -127,6 +132,7 @@ void Sac::setLearningRates(double actor_lr, double critic_lr) {
 void Sac::saveModel(BinaryWriter& w) const {
   w.tag("sac");
   actor_.save(w);
+  average_.save(w);
   actor_opt_.save(w);
   critics_.save(w);
   w.pod(log_alpha_);
@@ -136,6 +142,7 @@ void Sac::saveModel(BinaryWriter& w) const {
 void Sac::loadModel(BinaryReader& r) {
   r.expectTag("sac");
   actor_.load(r);
+  average_.load(r);
   actor_opt_.load(r);
   critics_.load(r);
   log_alpha_ = r.pod<Real>();
@@ -145,6 +152,7 @@ void Sac::loadModel(BinaryReader& r) {
 std::vector<const Mlp<Real>*> Sac::networks() const {
   std::vector<const Mlp<Real>*> nets{&actor_};
   critics_.appendNetworks(nets);
+  average_.appendNetworks(nets);
   return nets;
 }
 

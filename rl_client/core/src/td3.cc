@@ -10,8 +10,9 @@ Td3::Td3(const OffPolicyConfig& c)
       actor_(mlpWidths(inputDim(), c.hidden, c.action_dim), Activation::kRelu, Activation::kTanh,
              std::max(c.batch_size, c.max_act_batch)),
       actor_target_(actor_),
-      critics_(c.twin_critics ? 2 : 1, inputDim(), c.action_dim, c.hidden, c.batch_size,
+      critics_(c.twin_critics ? 2 : 1, criticStateDim(), c.action_dim, c.hidden, c.batch_size,
                c.critic_lr),
+      average_(actor_, c.policy_average),
       y_(VecR::Zero(c.batch_size)) {
   // The cloning term is SAC's (sac.cc): say so rather than ignore the setting.
   if (c.bc_weight > 0) {
@@ -20,15 +21,21 @@ Td3::Td3(const OffPolicyConfig& c)
   }
   actor_.init(rng_);
   actor_target_.copyParamsFrom(actor_);
+  average_.reset(actor_);
   actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});
   critics_.init(rng_);
 }
 
 void Td3::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) {
   const int n = static_cast<int>(input.cols());
+  if (deterministic) {
+    Mlp<Real>& net = average_.deterministic(actor_);
+    net.forward(input);
+    out = net.output(n);
+    return;
+  }
   actor_.forward(input);
   out = actor_.output(n);
-  if (deterministic) return;
   for (int j = 0; j < n; ++j) {
     if (maybeRandomAction(out.col(j))) continue;
     for (int i = 0; i < config_.action_dim; ++i) {
@@ -45,7 +52,7 @@ void Td3::computeTargets(const Batch& batch) {
   y_.head(b) = batch.reward.head(b);
   const int n = gatherNonTerminal(batch);
   if (n == 0) return;
-  actor_target_.forward(next_state_nt_.leftCols(n));
+  actor_target_.forward(actorNextState(n));
   auto next_action = critics_.targetAction(n);
   next_action = actor_target_.output(n);
   if (config_.policy_noise > 0) {
@@ -57,25 +64,26 @@ void Td3::computeTargets(const Batch& batch) {
       }
     }
   }
-  const auto q = critics_.minTarget(next_state_nt_.leftCols(n));
+  const auto q = critics_.minTarget(criticNextState(n));
   const Real gamma = static_cast<Real>(config_.gamma);
   for (int k = 0; k < n; ++k) y_(nonterminal_[k]) += gamma * q(0, k);
 }
 
 // Deterministic policy gradient through the first critic: minimise -mean Q1(s, pi(s)).
 void Td3::updateActor(int b) {
-  actor_.forward(state_.leftCols(b));
-  actor_.gradOutput(b) = critics_.firstActionGrad(state_.leftCols(b), actor_.output(b));
+  actor_.forward(actorState(b));
+  actor_.gradOutput(b) = critics_.firstActionGrad(criticState(b), actor_.output(b));
   actor_.zeroGrad();
   actor_.backward(b, true, false);
   actor_opt_.step();
+  average_.update(actor_);
 }
 
 // Critics: minimise sum_i mean (Q_i(s, a) - y)^2; actor and targets every policy_delay updates.
 void Td3::update(const Batch& batch) {
   const int b = batch.size;
   computeTargets(batch);
-  critics_.fit(state_.leftCols(b), batch.action.leftCols(b), y_, b);
+  critics_.fit(criticState(b), batch.action.leftCols(b), y_, b);
   const int delay = std::max(1, config_.policy_delay);
   if ((updates_ + 1) % delay != 0) return;
   updateActor(b);
@@ -93,6 +101,7 @@ void Td3::saveModel(BinaryWriter& w) const {
   w.tag(name());
   actor_.save(w);
   actor_target_.save(w);
+  average_.save(w);
   actor_opt_.save(w);
   critics_.save(w);
 }
@@ -101,6 +110,7 @@ void Td3::loadModel(BinaryReader& r) {
   r.expectTag(name());
   actor_.load(r);
   actor_target_.load(r);
+  average_.load(r);
   actor_opt_.load(r);
   critics_.load(r);
 }
@@ -108,6 +118,7 @@ void Td3::loadModel(BinaryReader& r) {
 std::vector<const Mlp<Real>*> Td3::networks() const {
   std::vector<const Mlp<Real>*> nets{&actor_, &actor_target_};
   critics_.appendNetworks(nets);
+  average_.appendNetworks(nets);
   return nets;
 }
 

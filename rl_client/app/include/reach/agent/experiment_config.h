@@ -24,7 +24,9 @@ struct Hyperparameters {
   int gradient_steps = 16;         // updates per round
   bool overlap_collection = true;  // train while the server simulates the step
   bool normalize = true;
-  double bc_weight = 0.0;       // cloning of replayed actions (rl/hindsight_bc.h)
+  double bc_weight = 0.0;  // cloning of replayed actions (rl/hindsight_bc.h)
+  // Deterministic actions from a Polyak average of the actor (rl/policy_average.h); 0: off.
+  double policy_average = 0.0;
   std::string bc_filter = "q";  // q (critics rate the replayed action higher) | success
   // Learning rates fall linearly over each stage to this fraction of lr (1: constant).
   double lr_final_fraction = 1.0;
@@ -43,6 +45,10 @@ struct Hyperparameters {
 struct HerSettings {
   std::string strategy = "future";  // none | future | final | episode
   int k = 4;
+  // Tolerance relabelling (rl/her.h): share of samples whose threshold is relabelled, up to
+  // tolerance_scale times the current one; 0: off.
+  double tolerance_fraction = 0.0;
+  double tolerance_scale = 8.0;
 };
 
 struct Stage {

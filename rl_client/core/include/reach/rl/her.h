@@ -4,6 +4,7 @@
 // in the same episode (future), at its end (final) or anywhere in it (episode); rewards are
 // then recomputed for the whole batch with the current threshold. In one-step episodes every
 // strategy picks the step's own achieved goal.
+#include <cmath>
 #include <optional>
 #include <string_view>
 
@@ -28,7 +29,18 @@ struct HerConfig {
   // Where the observation carries the desired goal (the Reach layout has the target at 3..5);
   // -1 when it does not. Relabelled samples get the new goal written there too.
   int goal_offset_in_obs = -1;
+  // Tolerance relabelling: this share of samples also gets its success threshold replaced,
+  // by threshold * s with s log-uniform in [1, tolerance_scale]; rewards are computed with
+  // each sample's threshold and the critics see it (Batch::tolerance, toleranceFeature).
+  // The threshold is then part of the goal: one critic learns the looser thresholds from the
+  // same data, so a target missed by more than the curriculum's current threshold still has
+  // a gradient toward it. 0: off (the critics see no threshold).
+  double tolerance_fraction = 0.0;
+  double tolerance_scale = 8.0;
 };
+
+// What the critics see of a threshold tau (m): log10(tau / 2 cm), 0 at 2 cm, 1 at 20 cm.
+inline Real toleranceFeature(Real tau) { return std::log10(tau / Real(0.02)); }
 
 struct Batch {
   Batch() = default;
@@ -36,6 +48,7 @@ struct Batch {
   int size = 0;
   MatR obs, next_obs, goal, action, next_achieved;
   VecR reward, terminated, relabelled;
+  VecR tolerance;  // each sample's success threshold (m), with tolerance relabelling only
 };
 
 class HerSampler {
@@ -50,6 +63,7 @@ class HerSampler {
 
  private:
   int relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const;
+  void drawTolerances(int n, Rng& rng, Batch& out) const;
   HerConfig config_;
   RewardFunction reward_;
 };

@@ -46,6 +46,9 @@ struct OffPolicyConfig {
   // one.
   double bc_weight = 0.0;
   bool bc_success_filter = false;
+  // > 0: deterministic actions (evaluation) come from a Polyak average of the actor's
+  // parameters, updated with this factor after every actor step (rl/policy_average.h).
+  double policy_average = 0.0;
 
   // TD3 / DDPG
   double exploration_noise = 0.1;  // Gaussian std in normalised action units
@@ -129,7 +132,7 @@ class OffPolicyAgent {
   Vec<double> parameterVector() const;
 
  protected:
-  // One gradient update; state_ holds the normalised [obs; goal] of the batch.
+  // One gradient update on the batch; actorState / criticState hold its normalised states.
   virtual void update(const Batch& batch) = 0;
   // Writes n policy actions for the n columns of input (normalised [obs; goal]).
   virtual void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) = 0;
@@ -139,6 +142,16 @@ class OffPolicyAgent {
   virtual std::vector<const Mlp<Real>*> networks() const = 0;
 
   int inputDim() const { return config_.obs_dim + config_.goal_dim; }
+  // The critics' state: [obs; goal], plus toleranceFeature(tau) with tolerance relabelling.
+  int criticStateDim() const { return inputDim() + (config_.her.tolerance_fraction > 0 ? 1 : 0); }
+  // The batch's normalised states as the actor and as the critics see them.
+  ConstMatRef<Real> actorState(int b) const { return state_.topRows(inputDim()).leftCols(b); }
+  ConstMatRef<Real> criticState(int b) const { return state_.leftCols(b); }
+  // The same for the n states gathered by gatherNonTerminal.
+  ConstMatRef<Real> actorNextState(int n) const {
+    return next_state_nt_.topRows(inputDim()).leftCols(n);
+  }
+  ConstMatRef<Real> criticNextState(int n) const { return next_state_nt_.leftCols(n); }
   // With probability random_action_fraction, overwrites action with a uniform one (keeps
   // every branch of the action space in the replay); says whether it did.
   bool maybeRandomAction(MatRef<Real> action);
@@ -148,7 +161,7 @@ class OffPolicyAgent {
 
   OffPolicyConfig config_;
   Rng rng_;
-  MatR state_, next_state_nt_;
+  MatR state_, next_state_nt_;  // criticStateDim() rows
   std::vector<int> nonterminal_;
   std::int64_t updates_ = 0;
 

@@ -20,9 +20,10 @@ struct RewardFunction {
   // sparse: 1 if d < tau else 0; dense: 1 if d < tau else -d;
   // extra dense: 3 if d < tau/2, 1 if d < tau, else -d.
   double operator()(double distance) const;
-  // achieved, desired: goal_dim x B. Writes B rewards and, if given, B success flags (d < tau).
+  // achieved, desired: goal_dim x B. Writes B rewards and, if given, B success flags (d < tau),
+  // with tau = threshold, or per sample from thresholds when given.
   void compute(const ConstMatRef<Real>& achieved, const ConstMatRef<Real>& desired, Real* rewards,
-               Real* success = nullptr) const;
+               Real* success = nullptr, const Real* thresholds = nullptr) const;
 };
 
 }  // namespace reach::rl

@@ -5,6 +5,7 @@
 #include "reach/rl/adam.h"
 #include "reach/rl/critic_ensemble.h"
 #include "reach/rl/off_policy.h"
+#include "reach/rl/policy_average.h"
 #include "reach/rl/squashed_gaussian.h"
 
 namespace reach::rl {
@@ -33,6 +34,7 @@ class Sac final : public OffPolicyAgent {
   SquashedGaussian head_;
   Mlp<Real> actor_;
   CriticEnsemble critics_;
+  PolicyAverage average_;
   Adam<Real> actor_opt_, alpha_opt_;
   Real log_alpha_ = 0, log_alpha_grad_ = 0;
   double target_entropy_ = 0;

@@ -5,6 +5,7 @@
 #include "reach/rl/adam.h"
 #include "reach/rl/critic_ensemble.h"
 #include "reach/rl/off_policy.h"
+#include "reach/rl/policy_average.h"
 
 namespace reach::rl {
 
@@ -30,6 +31,7 @@ class Td3 final : public OffPolicyAgent {
   Mlp<Real> actor_, actor_target_;
   Adam<Real> actor_opt_;
   CriticEnsemble critics_;
+  PolicyAverage average_;
   VecR y_;
 };
 
