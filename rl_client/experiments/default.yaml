@@ -10,18 +10,23 @@
 #   Without it the actor stays on the inverse-kinematics branch it started on and seeds leave
 #   the region beside the base (x > 0.2, y > 0.25: wrist turned sideways) unlearnt.
 # - Tolerance relabelling (her.tolerance_*; rl/her.h): half the samples get a looser
-#   threshold (1-8x the current one, log-uniform) and the critics see each sample's
+#   threshold (1-4x the current one, log-uniform) and the critics see each sample's
 #   threshold. Once the curriculum is at 2 cm a target missed by 10 cm has no gradient at
 #   that threshold; at a looser one it has, and the critic learns both from the same data.
 # - A Polyak average of the actor gives the deterministic actions (policy_average;
 #   rl/policy_average.h): the live actor jitters from batch to batch by about a centimetre.
-# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0170/0.0188/0.0204 m,
-# 5 cm 0.964/0.956/0.924, 3 cm 0.894/0.830/0.824, 10 cm 0.994/0.998/0.992; 41-46 s of training.
+# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0158/0.0154/0.0153 m,
+# 5 cm 0.980/0.982/0.976, 3 cm 0.928/0.930/0.930, 10 cm 1.000/0.996/0.996, 1 cm
+# 0.25/0.36/0.29; 39-43 s of training. Seeds 4/5: 0.0169/0.0168 m.
 # Steps (seeds 1/2/3, avg d in m): cloning only 0.0226/0.0258/0.0249; + average
-# 0.0180/0.0227/0.0234; + tolerance relabelling (this file) as above. Without any of them
-# (sac_a3_sparse_her.yaml's recipe) seeds 1/2: 0.0242/0.0354 m.
-# The bulk error is still ~1 cm: a 2 cm sparse threshold gives no gradient inside it, and
-# lower thresholds collapse the sparse critic (1 cm floor: 0.036 m, measured with cloning only).
+# 0.0180/0.0227/0.0234; + tolerance relabelling up to 8x 0.0170/0.0188/0.0204 (seeds 4/5
+# 0.0164/0.0206), up to 4x (this file) as above. The scale matters more than it should:
+# 2x 0.032/0.037, 3x 0.026/0.026, 5x 0.020/0.022, 16x 0.018/0.020 (seeds 1/2); 4x was best
+# on all five seeds tried. Without any of the three (sac_a3_sparse_her.yaml's recipe)
+# seeds 1/2: 0.0242/0.0354 m.
+# The bulk error is still ~1 cm: a 2 cm sparse threshold gives no gradient inside it; lower
+# floors did not help (1 cm: 0.036 m with cloning only; 1 / 1.5 cm with the 8x relabelling:
+# 0.0189/0.0218, 0.0167/0.0184 m).
 # gamma and tau have no effect: every episode is one terminal step, so targets are r.
 # About 2 % of the eval targets (r > 0.92 m from the shoulder) cannot be reached within
 # 1-2 cm without the arm hitting the table.
@@ -52,8 +57,8 @@ hyperparameters:
 her:
   strategy: future
   k: 4
-  tolerance_fraction: 0.5  # half the samples get a looser threshold, up to 8x (see above)
-  tolerance_scale: 8
+  tolerance_fraction: 0.5  # half the samples get a looser threshold, up to 4x (see above)
+  tolerance_scale: 4
 curriculum:
   type: evaluation
   start: 0.20
