@@ -22,9 +22,12 @@ hyperparameters:
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   exploration_noise: 0.1
   random_action_fraction: 0.1
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: future
   k: 4
+  tolerance_fraction: 0.5  # Reach's recipe: tolerance relabelling (rl/her.h)
+  tolerance_scale: 4
 curriculum:
   type: none
   threshold: 0.05

@@ -21,9 +21,12 @@ hyperparameters:
   train_freq: 1
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   entropy_coef: 0.007
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: future
   k: 4
+  tolerance_fraction: 0.5  # Reach's recipe: tolerance relabelling (rl/her.h)
+  tolerance_scale: 4
 curriculum:
   # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 160
   # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm. Every 160 steps,

@@ -21,6 +21,7 @@ hyperparameters:
   train_freq: 1
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   entropy_coef: 0.007
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
 curriculum:

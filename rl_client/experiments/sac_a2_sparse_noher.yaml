@@ -19,8 +19,12 @@ hyperparameters:
   hidden: [128, 128]
   learning_starts: 1000
   train_freq: 1
-  gradient_steps: 80  # five updates per episode (16 envs per vector step)
+  # 20 updates per episode, not Reach's usual five: without HER a sparse 4000-episode run
+  # has few successes to learn from; measured with the averaged actor, seeds 1/2/3: avg d
+  # 0.035/0.041/0.046 m at five, 0.023/0.032/0.044 at 20, 0.048/0.044/0.091 at 40.
+  gradient_steps: 320
   entropy_coef: 0.007
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
 curriculum:

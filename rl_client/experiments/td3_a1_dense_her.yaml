@@ -24,9 +24,12 @@ hyperparameters:
   policy_noise: 0.2
   noise_clip: 0.5
   policy_delay: 2
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: future
   k: 4
+  tolerance_fraction: 0.5  # Reach's recipe: tolerance relabelling (rl/her.h)
+  tolerance_scale: 4
 curriculum:
   # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 500
   # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm.

@@ -24,6 +24,7 @@ hyperparameters:
   policy_noise: 0.2
   noise_clip: 0.5
   policy_delay: 2
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
 curriculum:

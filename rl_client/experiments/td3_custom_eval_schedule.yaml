@@ -23,6 +23,7 @@ hyperparameters:
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   policy_noise: 0.2
   noise_clip: 0.5
+  policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
 curriculum:
