@@ -3,6 +3,7 @@ add_executable(sim_test
   determinism_test.cc
   execute_test.cc
   kinematics_test.cc
+  reachability_test.cc
   robot_model_test.cc
   scene_config_test.cc
   servo_test.cc
