@@ -1,5 +1,6 @@
 # Paper row: SAC | joints 1-6 | sparse | HER yes | 18000 episodes
 # Paper result: avg d 0.021 m; success at 20/15/10/7/5/3 cm: - / - / 0.998 / 0.978 / 0.932 / 0.816
+# The same recipe as default.yaml (the README's main job), which also evaluates at 2 and 1 cm.
 name: sac_a3_sparse_her
 algorithm: sac
 reward: sparse
