@@ -24,6 +24,11 @@ hyperparameters:
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
+  # Reach's recipe: tolerance relabelling (rl/her.h). Not hindsight: the looser thresholds
+  # are drawn independently of what the episode achieved, and no achieved goal ever
+  # becomes a desired one, so the row stays a no-HER row.
+  tolerance_fraction: 0.5
+  tolerance_scale: 4
 curriculum:
   # Evaluation-based scheduling (the custom TD3's, on 40 noise-free episodes every 160
   # steps, lower at 75 %): the paper's 15-in-a-row rule stalls at 2-3 cm. Every 160 steps,

@@ -26,6 +26,11 @@ hyperparameters:
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
   strategy: none
+  # Reach's recipe: tolerance relabelling (rl/her.h). Not hindsight: the looser thresholds
+  # are drawn independently of what the episode achieved, and no achieved goal ever
+  # becomes a desired one, so the row stays a no-HER row.
+  tolerance_fraction: 0.5
+  tolerance_scale: 4
 curriculum:
   type: evaluation
   start: 0.20
