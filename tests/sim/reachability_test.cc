@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "reach/common/rng.h"
 #include "sim_fixture.h"
@@ -87,6 +89,49 @@ TEST(Reachability, InverseKinematicsSolutionsLandWithinMillimetresOnThePhysicalS
   EXPECT_GE(reachable, 95);
   EXPECT_GE(within_2mm, reachable - 3);
   EXPECT_LT(physical_mean, 0.001);
+}
+
+// The paper's TD3 A1 rows reach 0.975-0.985 at 15 cm. With joints 4-6 at 0, A1 poses (a grid
+// over joints 1-3, 2.4 degree steps) come within 15 cm of ~99 % of spawned targets, but only
+// of ~96-97 % while every link frame stays above the table top: the targets near the base
+// need the arm through the table. Our A1 agents reach 95.5-97.1 %, at this ceiling.
+TEST(Reachability, JointsOneToThreeCannotReachEveryTargetAboveTheTable) {
+  constexpr int kSteps = 75;
+  std::vector<Eigen::Vector3d> any, clear;
+  for (int a = 0; a < kSteps; ++a) {
+    for (int b = 0; b < kSteps; ++b) {
+      for (int c = 0; c < kSteps; ++c) {
+        const double t = 1.0 / (kSteps - 1);
+        const Joints q = {-kPi / 2 + kPi * a * t, -kPi / 2 * (1 - b * t), kPi * c * t, 0, 0, 0};
+        const FkResult fk = hollieFk(q);
+        any.push_back(fk.tool.translation());
+        if (lowestPoint(fk) > kTableTop) clear.push_back(fk.tool.translation());
+      }
+    }
+  }
+  auto nearest = [](const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& target) {
+    double best = 1e9;
+    for (const auto& p : points) best = std::min(best, (p - target).squaredNorm());
+    return std::sqrt(best);
+  };
+  auto world = makeWorld(1);
+  constexpr int kTargets = 400;
+  int any_15 = 0, clear_15 = 0, clear_20 = 0;
+  for (int e = 0; e < kTargets; ++e) {
+    ResetSpec spec;
+    spec.seed = 5000 + e;
+    const Eigen::Vector3d target = world->reset(spec).target;
+    any_15 += nearest(any, target) < 0.15;
+    const double d = nearest(clear, target);
+    clear_15 += d < 0.15;
+    clear_20 += d < 0.20;
+  }
+  const double n = kTargets;
+  std::printf("A1 within 15 cm: %.3f ignoring the table, %.3f above it (20 cm: %.3f)\n", any_15 / n,
+              clear_15 / n, clear_20 / n);
+  EXPECT_GE(any_15 / n, 0.98);
+  EXPECT_LT(clear_15 / n, 0.975) << "the paper's 15 cm rates would then be reachable here";
+  EXPECT_GE(clear_20 / n, 0.99);
 }
 
 }  // namespace
