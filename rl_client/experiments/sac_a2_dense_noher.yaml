@@ -19,7 +19,10 @@ hyperparameters:
   hidden: [128, 128]
   learning_starts: 1000
   train_freq: 1
-  gradient_steps: 80  # five updates per episode (16 envs per vector step)
+  # 20 updates per episode, as in sac_a2_sparse_noher.yaml (a short run without HER);
+  # measured, seeds 1/2/3: avg d 0.036/0.030/0.033 m at five (20 cm 0.999 on average, below
+  # the paper's 1.000), 0.024/0.022/0.016 at 20 (1.000 at 20 and 15 cm).
+  gradient_steps: 320
   entropy_coef: 0.007
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
 her:
