@@ -225,6 +225,29 @@ TEST(Her, ToleranceRelabellingKeepsHindsightGoalsSuccessful) {
   }
 }
 
+// With tolerance relabelling an episode that ends on success ends under the sample's own
+// threshold: terminal exactly when that threshold is met, relabelled goal or not.
+TEST(Her, TerminationFollowsEachSamplesThresholdWithToleranceRelabelling) {
+  ReplayBuffer rb(kDims, 16);
+  rb.addEpisode(makeEpisode(0, 4, /*terminal_last=*/false));
+  HerConfig cfg;
+  cfg.strategy = HerStrategy::kFuture;
+  cfg.terminate_on_success = true;
+  cfg.tolerance_fraction = 1.0;
+  cfg.tolerance_scale = 4.0;
+  HerSampler sampler(cfg, {RewardType::kSparse, 0.5});
+  Batch batch(kDims, 1000);
+  Rng rng(9);
+  sampler.sample(rb, 1000, rng, batch);
+  int loose_hits = 0;
+  for (int j = 0; j < 1000; ++j) {
+    const float d = (batch.goal.col(j) - batch.next_achieved.col(j)).norm();
+    EXPECT_EQ(batch.terminated(j), d < batch.tolerance(j) ? 1.0f : 0.0f) << "d " << d;
+    loose_hits += d >= 0.5f && d < batch.tolerance(j);
+  }
+  EXPECT_GT(loose_hits, 50) << "some samples succeed only at their looser threshold";
+}
+
 TEST(Her, NoneKeepsStoredGoals) {
   ReplayBuffer rb(kDims, 16);
   rb.addEpisode(makeEpisode(0, 4));

@@ -58,6 +58,7 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
   const double her_ratio = her ? config_.k / (config_.k + 1.0) : 0.0;
   const int g = buffer.dims().goal;
   const int goff = config_.goal_offset_in_obs;
+  const bool tolerance = config_.tolerance_fraction > 0;
   for (int j = 0; j < n; ++j) {
     const int i = buffer.sampleIndex(rng);
     out.obs.col(j) = buffer.obs.col(i);
@@ -66,6 +67,10 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
     out.next_achieved.col(j) = buffer.next_achieved.col(i);
     out.reward(j) = buffer.reward(i);
     out.terminated(j) = buffer.terminated(i);
+    if (tolerance && config_.terminate_on_success) {
+      // Success is decided below, with the sample's own threshold.
+      out.terminated(j) = (buffer.terminated(i) > 0 && buffer.success(i) == 0) ? 1 : 0;
+    }
     const bool relabel = her && rng.uniform() < her_ratio;
     out.relabelled(j) = relabel ? 1 : 0;
     if (!relabel) {
@@ -77,7 +82,7 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
       out.obs.col(j).segment(goff, g) = out.goal.col(j);
       out.next_obs.col(j).segment(goff, g) = out.goal.col(j);
     }
-    if (config_.terminate_on_success) {
+    if (config_.terminate_on_success && !tolerance) {
       // Keep terminations that had another cause; success now depends on the new goal.
       const bool other = buffer.terminated(i) > 0 && buffer.success(i) == 0;
       const bool hit = (buffer.next_achieved.col(i) - out.goal.col(j)).norm() < reward_.threshold;
@@ -85,10 +90,16 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
     }
   }
   out.size = n;
-  if (config_.tolerance_fraction > 0) {
+  if (tolerance) {
     drawTolerances(n, rng, out);
     reward_.compute(out.next_achieved.leftCols(n), out.goal.leftCols(n), out.reward.data(), nullptr,
                     out.tolerance.data());
+    if (config_.terminate_on_success) {
+      // Every reward type is positive exactly on success (d < the sample's threshold).
+      for (int j = 0; j < n; ++j) {
+        if (out.reward(j) > 0) out.terminated(j) = 1;
+      }
+    }
     return;
   }
   if (her || config_.recompute_all_rewards) {
