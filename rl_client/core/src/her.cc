@@ -58,7 +58,7 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
   const double her_ratio = her ? config_.k / (config_.k + 1.0) : 0.0;
   const int g = buffer.dims().goal;
   const int goff = config_.goal_offset_in_obs;
-  const bool tolerance = config_.tolerance_fraction > 0;
+  const bool tolerance = config_.relabelsTolerance();
   for (int j = 0; j < n; ++j) {
     const int i = buffer.sampleIndex(rng);
     out.obs.col(j) = buffer.obs.col(i);

@@ -37,6 +37,7 @@ struct HerConfig {
   // a gradient toward it. 0: off (the critics see no threshold).
   double tolerance_fraction = 0.0;
   double tolerance_scale = 8.0;
+  bool relabelsTolerance() const { return tolerance_fraction > 0; }
 };
 
 // What the critics see of a threshold tau (m): log10(tau / 2 cm), 0 at 2 cm, 1 at 20 cm.

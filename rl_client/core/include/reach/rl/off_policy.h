@@ -143,7 +143,7 @@ class OffPolicyAgent {
 
   int inputDim() const { return config_.obs_dim + config_.goal_dim; }
   // The critics' state: [obs; goal], plus toleranceFeature(tau) with tolerance relabelling.
-  int criticStateDim() const { return inputDim() + (config_.her.tolerance_fraction > 0 ? 1 : 0); }
+  int criticStateDim() const { return inputDim() + (config_.her.relabelsTolerance() ? 1 : 0); }
   // The batch's normalised states as the actor and as the critics see them.
   ConstMatRef<Real> actorState(int b) const { return state_.topRows(inputDim()).leftCols(b); }
   ConstMatRef<Real> criticState(int b) const { return state_.leftCols(b); }
