@@ -61,7 +61,7 @@ int OffPolicyAgent::gatherNonTerminal(const Batch& batch) {
   if (n == 0) return 0;
   normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n),
                 next_state_nt_.topRows(inputDim()).leftCols(n));
-  if (criticStateDim() > inputDim()) {
+  if (config_.her.relabelsTolerance()) {
     for (int k = 0; k < n; ++k) {
       next_state_nt_(inputDim(), k) = toleranceFeature(batch.tolerance(nonterminal_[k]));
     }
@@ -87,7 +87,7 @@ void OffPolicyAgent::train(int updates) {
     sampler_.sample(replay_, b, rng_, batch_);
     normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b),
                   state_.topRows(inputDim()).leftCols(b));
-    if (criticStateDim() > inputDim()) {
+    if (config_.her.relabelsTolerance()) {
       state_.row(inputDim()).head(b) =
           batch_.tolerance.head(b).unaryExpr(&toleranceFeature).transpose();
     }
