@@ -8,6 +8,7 @@ add_library(reach_rl STATIC
   src/env.cc
   src/gemm_avx2.cc
   src/her.cc
+  src/local_refiner.cc
   src/mlp.cc
   src/normalizer.cc
   src/off_policy.cc

@@ -23,6 +23,7 @@ hyperparameters:
   exploration_noise: 0.1
   random_action_fraction: 0.1
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
+  refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
 her:
   strategy: future
   k: 4

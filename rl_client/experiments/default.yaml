@@ -10,9 +10,18 @@
 #   that threshold; at a looser one it has, and the critic learns both from the same data.
 # - A Polyak average of the actor gives the deterministic actions (policy_average;
 #   rl/policy_average.h): the live actor jitters from batch to batch by about a centimetre.
-# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0123/0.0131/0.0114 m,
-# 5 cm 0.992/0.988/0.990, 3 cm 0.960/0.944/0.968, 2 cm 0.894/0.888/0.922, 1 cm
-# 0.49/0.43/0.53, 10 cm 1.000 on all three; seeds 4/5: 0.0164/0.0150 m. ~33 s of training.
+# - The final actions are refined on the replay (refine_iterations; rl/local_refiner.h): an
+#   affine model fitted to the outcomes of the 64 replayed actions nearest the policy's, three
+#   damped Gauss-Newton steps. The sparse critic says nothing inside 2 cm; the replay's
+#   outcomes do. Training is untouched (the curriculum judges the policy alone), nothing is
+#   simulated; `reach-agent eval --refine-iterations 0` evaluates the policy alone.
+# Measured (this config, seeds 1/2/3, 2-core machine), refined / policy alone: avg d
+# 0.0073/0.0091/0.0091 m / 0.0119/0.0136/0.0146; 5 cm 0.998/0.992/0.998 / 0.990/0.972/0.976;
+# 3 cm 0.988/0.968/0.974 / 0.978/0.932/0.924; 2 cm 0.978/0.942/0.950 / 0.906/0.870/0.866;
+# 1 cm 0.83/0.80/0.73 / 0.49/0.55/0.43. ~35 s of training.
+# Refinement settings (avg d, seeds 1/2/3): 1 step 0.0078/0.0095/0.0100, 6 steps
+# 0.0076/0.0098/0.0091, 32 neighbours 0.0075/0.0089/0.0091, 128 0.0079/0.0095/0.0093,
+# damping 3e-2 0.0076/0.0088/0.0095; damping 1e-4 (seed 1) 0.0170, worse than none.
 # How it got here (avg d in m, seeds 1/2/3 unless said): paper recipe on Reach's update
 # schedule 0.0242/0.0354 (seeds 1/2); + Q-filtered cloning of replayed actions (bc_weight 1,
 # rl/hindsight_bc.h, which got seeds off a wrong inverse-kinematics branch beside the base)
@@ -22,9 +31,10 @@
 # 0.0123/0.0131/0.0114. The scale matters more than it should: 2x 0.032/0.037, 3x
 # 0.026/0.026, 5x 0.020/0.022, 16x 0.018/0.020 (seeds 1/2, with cloning); 4x was best on the
 # five seeds tried. Physics at 120 Hz instead of 240: 0.0130/0.0137 (seeds 1/2).
-# The bulk error is still ~5 mm: a 2 cm sparse threshold gives no gradient inside it; lower
-# floors did not help (1 cm: 0.036 m with cloning only; 1 / 1.5 cm with the 8x relabelling:
-# 0.0189/0.0218, 0.0167/0.0184 m). The simulation allows ~0.1 mm (tests/sim/reachability_test.cc).
+# The policy alone misses by ~1 cm (median): a 2 cm sparse threshold gives no gradient
+# inside it; lower floors did not help (1 cm: 0.036 m with cloning only; 1 / 1.5 cm with
+# the 8x relabelling: 0.0189/0.0218, 0.0167/0.0184 m). The simulation allows ~0.1 mm
+# (tests/sim/reachability_test.cc).
 # gamma and tau have no effect: every episode is one terminal step, so targets are r.
 # About 1-2 % of the eval targets (the table's far corners) cannot be reached within 2 mm
 # without the arm hitting the table.
@@ -48,6 +58,7 @@ hyperparameters:
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   entropy_coef: 0.007 # the paper's fixed coefficient
   policy_average: 0.002  # deterministic actions from a Polyak average of the actor (see above)
+  refine_iterations: 3  # deterministic actions refined on the replay's local model (see above)
 her:
   strategy: future
   k: 4

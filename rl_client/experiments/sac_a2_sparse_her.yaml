@@ -22,6 +22,7 @@ hyperparameters:
   gradient_steps: 80  # five updates per episode (16 envs per vector step)
   entropy_coef: 0.007
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
+  refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
 her:
   strategy: future
   k: 4

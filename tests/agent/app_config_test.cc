@@ -44,6 +44,7 @@ TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {
   // Threshold scheduling on noise-free evaluations: the consecutive-success schedule stalled
   // at 2-3 cm in the tuning runs.
   EXPECT_EQ(c.curriculum.type, CurriculumType::kEvaluation);
+  EXPECT_EQ(c.hp.refine_iterations, 3);  // final actions refined on the replay
 }
 
 TEST(ExperimentConfig, ReadsEverySection) {
@@ -115,6 +116,24 @@ TEST(ExperimentConfig, BadValuesAreErrors) {
   EXPECT_NE(errorOf("num_envs: 0\n").find("num_envs"), std::string::npos);
   EXPECT_NE(errorOf("physics_rate_hz: 30\n").find("physics_rate_hz"), std::string::npos);
   EXPECT_NE(errorOf("sim_timeout_s: -1\n").find("sim_timeout_s"), std::string::npos);
+}
+
+// The local model behind refinement assumes an action's outcome depends on the action alone.
+TEST(ExperimentConfig, RefinementNeedsOneStepEpisodesAndNoEarlierStageInTheReplay) {
+  EXPECT_EQ(errorOf("hyperparameters: {refine_iterations: 3}\n"), "");
+  EXPECT_NE(errorOf("max_tries: 5\nhyperparameters: {refine_iterations: 3}\n")
+                .find("hyperparameters.refine_iterations: needs one-step episodes"),
+            std::string::npos);
+  const std::string staged =
+      "stages: [{action_space: A2, episodes: 100}, {action_space: A3, episodes: 5000}]\n";
+  EXPECT_NE(errorOf(staged + "hyperparameters: {refine_iterations: 3, buffer_size: 20000}\n")
+                .find("last stage at least buffer_size"),
+            std::string::npos);
+  EXPECT_EQ(errorOf(staged + "hyperparameters: {refine_iterations: 3, buffer_size: 5000}\n"), "");
+  EXPECT_NE(errorOf("hyperparameters: {refine_neighbours: 4}\n").find("refine_neighbours"),
+            std::string::npos);
+  EXPECT_NE(errorOf("hyperparameters: {refine_damping: 0}\n").find("refine_damping"),
+            std::string::npos);
 }
 
 TEST(ExperimentConfig, EntropyCoefficientFixedOrAuto) {

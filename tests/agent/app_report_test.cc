@@ -132,6 +132,7 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
   EXPECT_EQ(j["joints"], "1-3");
   EXPECT_EQ(j["training_episodes"], 1234);
   EXPECT_EQ(j["evaluation_seed"], 3);
+  EXPECT_EQ(j["refine_iterations"], 0);  // the policy alone
   EXPECT_NEAR(j["mean_distance"].get<double>(), sum / 10, 1e-6);
   ASSERT_EQ(j["outcomes"].size(), 10u);
   // The targets come from the observations (float).

@@ -1,6 +1,7 @@
 add_executable(rl_test
   gradient_test.cc
   kernel_test.cc
+  local_refiner_test.cc
   optimizer_io_test.cc
   replay_her_test.cc
   reward_normalizer_test.cc

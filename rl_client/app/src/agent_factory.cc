@@ -35,6 +35,10 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.bc_weight = hp.bc_weight;
   a.bc_success_filter = hp.bc_filter == "success";
   a.policy_average = hp.policy_average;
+  a.refine.iterations = hp.refine_iterations;
+  a.refine.neighbours = hp.refine_neighbours;
+  a.refine.damping = hp.refine_damping;
+  a.refine.trust = hp.refine_trust;
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

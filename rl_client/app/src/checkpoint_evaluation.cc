@@ -28,6 +28,7 @@ RunLabels labelsFor(const ExperimentConfig& c, const std::string& agent_space,
   l.her = c.her.strategy != "none" && c.her.k > 0;
   l.episodes = training_episodes;
   l.final_threshold = final_threshold;
+  l.refine_iterations = c.hp.refine_iterations;
   return l;
 }
 
@@ -73,7 +74,8 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
   const auto files = CheckpointDir(*located).latest();
   if (!files) throw std::runtime_error("no checkpoint in " + *located);
   const std::string yaml = rl::loadBytes(files->config);
-  const ExperimentConfig c = parseExperimentConfig(yaml);
+  ExperimentConfig c = parseExperimentConfig(yaml);
+  if (o.refine_iterations) c.hp.refine_iterations = *o.refine_iterations;
   const std::string space = agentSpaceForStage(c, files->stage);
   // The spec comes from an env of the final space; the agent's state from the checkpoint.
   EnvRequest r{space, space, 1, c.evaluation.seed};

@@ -68,6 +68,7 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
     int remaining = wave;
     for (int t = 1; remaining > 0; ++t) {
       agent.act(obs, true, actions);
+      agent.refineActions(obs, actions);
       env.step(actions, step);
       for (int i = 0; i < wave; ++i) {
         if (!open[i] || !(step.terminated[i] || step.truncated[i])) continue;
@@ -151,6 +152,7 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["her"] = labels.her;
   j["training_episodes"] = labels.episodes;
   j["final_threshold"] = labels.final_threshold;
+  j["refine_iterations"] = labels.refine_iterations;
   if (training_wall_time_s) j["training_wall_time_s"] = *training_wall_time_s;
   j["evaluation_seed"] = eval_seed;
   j["episodes"] = s.episodes;

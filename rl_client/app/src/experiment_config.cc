@@ -103,6 +103,14 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
   s.get<double>(
       "policy_average", hp.policy_average, [](const double& v) { return v >= 0 && v <= 1; },
       "in [0, 1] (0: off)");
+  s.get<int>(
+      "refine_iterations", hp.refine_iterations, [](const int& v) { return v >= 0 && v <= 100; },
+      "in 0..100 (0: off)");
+  s.get<int>(
+      "refine_neighbours", hp.refine_neighbours, [](const int& v) { return v >= 8 && v <= 4096; },
+      "in 8..4096");
+  s.get<double>("refine_damping", hp.refine_damping, positive, "> 0");
+  s.get<double>("refine_trust", hp.refine_trust, positive, "> 0");
   s.get<std::string>(
       "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
       "q or success");
@@ -287,6 +295,20 @@ void parseStages(Section& root, ExperimentConfig& c) {
   c.stages.push_back(st);
 }
 
+// The local model (rl/local_refiner.h) takes an action's outcome to depend on the action
+// alone: one-step episodes, and no transitions of an earlier stage in the replay (their
+// unmoved joints ignored the action).
+void checkRefinement(const ExperimentConfig& c) {
+  if (c.hp.refine_iterations == 0) return;
+  const std::string key = "hyperparameters.refine_iterations";
+  if (c.max_tries > 1) fail(key, "needs one-step episodes (max_tries 1)");
+  if (c.stages.size() > 1 && c.stages.back().episodes < c.hp.buffer_size) {
+    fail(key,
+         "needs a last stage at least buffer_size episodes long (the replay must hold "
+         "none of an earlier stage's transitions)");
+  }
+}
+
 ExperimentConfig parseRoot(const YAML::Node& node) {
   if (!node.IsMap()) fail("(root)", "expected a mapping");
   Section root(node, "");
@@ -325,6 +347,7 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
   if (YAML::Node paper = root.raw("paper"))
     c.paper = parsePaper(Section(paper, "paper"), c.evaluation);
   root.rejectUnknown();
+  checkRefinement(c);
   return c;
 }
 

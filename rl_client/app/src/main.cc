@@ -179,7 +179,8 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   return 0;
 }
 
-int runEval(const std::string& checkpoint, std::optional<int> episodes, const CommonArgs& c) {
+int runEval(const std::string& checkpoint, std::optional<int> episodes,
+            std::optional<int> refine_iterations, const CommonArgs& c) {
   using namespace reach::agent;
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kEvaluation)));
   ReachEnvProvider envs(servers.addresses, c.security);
@@ -187,6 +188,7 @@ int runEval(const std::string& checkpoint, std::optional<int> episodes, const Co
   e.out_dir = c.out;
   e.episodes = episodes;
   e.seed = c.seed;
+  e.refine_iterations = refine_iterations;
   printReport(evaluateCheckpoint(checkpoint, envs, e));
   return 0;
 }
@@ -229,7 +231,7 @@ int main(int argc, char** argv) {
   addSecurityOptions(*train, common);
 
   std::string checkpoint;
-  std::optional<int> eval_episodes;
+  std::optional<int> eval_episodes, refine_iterations;
   auto* eval = app.add_subcommand("eval", "evaluate a checkpoint on fixed targets");
   eval->add_option("--checkpoint", checkpoint, "run or checkpoint directory")->required();
   eval->add_option("--episodes", eval_episodes, "evaluation episodes (default: config, 500)")
@@ -237,6 +239,10 @@ int main(int argc, char** argv) {
   eval->add_option("--server", common.servers,
                    "reach-server HOST:PORT or dns:///NAME:PORT; none: a local one");
   eval->add_option("--seed", common.seed, "evaluation seed (default: the config's)");
+  eval->add_option("--refine-iterations", refine_iterations,
+                   "local-model refinement steps per action (default: the config's; 0: the "
+                   "policy alone)")
+      ->check(CLI::Range(0, 100));
   eval->add_option("--local-threads", common.local_threads,
                    "BatchStep threads of the local reach-server (default: cores - 1)")
       ->check(CLI::Range(1, 256));
@@ -258,7 +264,7 @@ int main(int argc, char** argv) {
     if (!*report) resolveSecurity(common);
     if (*train) return runTrain(targs, common);
     if (*report) return runReport(report_runs, report_out);
-    return runEval(checkpoint, eval_episodes, common);
+    return runEval(checkpoint, eval_episodes, refine_iterations, common);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-agent: %s\n", e.what());
     return 1;

@@ -25,6 +25,7 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
       obs_norm_(config.obs_dim, config.obs_clip),
       goal_norm_(config.goal_dim, config.obs_clip),
       batch_(dimsOf(config), config.batch_size),
+      refiner_(config.action_dim, config.goal_dim, config.refine),
       eval_rng_(Rng::derived(config.seed, kEvalStream)) {
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
@@ -120,6 +121,13 @@ void OffPolicyAgent::act(const GoalObservationBatch& obs, bool deterministic, Ma
     normalizeInto(obs.observation.middleCols(s, c), obs.desired_goal.middleCols(s, c),
                   act_input_.leftCols(c));
     policy(act_input_.leftCols(c), deterministic, actions.middleCols(s, c));
+  }
+}
+
+void OffPolicyAgent::refineActions(const GoalObservationBatch& obs, MatR& actions) {
+  if (!config_.refine.enabled()) return;
+  for (int j = 0; j < actions.cols(); ++j) {
+    refiner_.refine(replay_, obs.desired_goal.col(j), actions.col(j));
   }
 }
 

@@ -19,6 +19,8 @@ struct EvalOptions {
   std::optional<std::uint64_t> seed;           // default: the config's evaluation.seed
   std::string metrics_csv;                     // learning curves from it, if it exists
   std::optional<double> training_wall_time_s;  // recorded in eval.json when known
+  // Overrides the config's refine_iterations (rl/local_refiner.h); 0: the policy alone.
+  std::optional<int> refine_iterations;
 };
 
 struct EvalReport {

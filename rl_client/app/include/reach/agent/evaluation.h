@@ -61,6 +61,7 @@ struct RunLabels {
   bool her = false;
   std::int64_t episodes = 0;  // training episodes
   double final_threshold = 0.0;
+  int refine_iterations = 0;  // deterministic actions refined (rl/local_refiner.h); 0: not
 };
 std::string jointsLabel(const std::string& action_space);
 

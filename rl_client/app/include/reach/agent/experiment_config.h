@@ -27,6 +27,10 @@ struct Hyperparameters {
   double bc_weight = 0.0;  // cloning of replayed actions (rl/hindsight_bc.h)
   // Deterministic actions from a Polyak average of the actor (rl/policy_average.h); 0: off.
   double policy_average = 0.0;
+  // Deterministic actions refined on a local model of the replay (rl/local_refiner.h); 0: off.
+  int refine_iterations = 0;
+  int refine_neighbours = 64;
+  double refine_damping = 1e-2, refine_trust = 0.3;
   std::string bc_filter = "q";  // q (critics rate the replayed action higher) | success
   // Learning rates fall linearly over each stage to this fraction of lr (1: constant).
   double lr_final_fraction = 1.0;

@@ -12,6 +12,7 @@
 #include "reach/common/rng.h"
 #include "reach/rl/env.h"
 #include "reach/rl/her.h"
+#include "reach/rl/local_refiner.h"
 #include "reach/rl/mlp.h"
 #include "reach/rl/normalizer.h"
 #include "reach/rl/replay_buffer.h"
@@ -49,6 +50,9 @@ struct OffPolicyConfig {
   // > 0: deterministic actions (evaluation) come from a Polyak average of the actor's
   // parameters, updated with this factor after every actor step (rl/policy_average.h).
   double policy_average = 0.0;
+  // Refinement of deterministic actions on a local model of the replay's outcomes
+  // (local_refiner.h, refineActions()).
+  RefineConfig refine;
 
   // TD3 / DDPG
   double exploration_noise = 0.1;  // Gaussian std in normalised action units
@@ -102,6 +106,11 @@ class OffPolicyAgent {
   void learn(VecGoalEnv& env, std::int64_t total_env_steps, TrainingCallback* callback = nullptr);
   // Actions (action_dim x N) for observations of N envs; exploration unless deterministic.
   void act(const GoalObservationBatch& obs, bool deterministic, MatR& actions);
+  // Deterministic actions refined on the replay's local model (config.refine; no-op when off).
+  // For deployment and the final evaluation only: the curriculum's evaluations judge the
+  // policy itself (refined, they lowered the threshold before the policy was ready: default
+  // experiment seed 2, avg d 0.0124 m against 0.0091 m refined at the end only).
+  void refineActions(const GoalObservationBatch& obs, MatR& actions);
   // `updates` gradient updates on batches from the replay buffer.
   void train(int updates);
   // Noise-free episodes on env (use a separate env from training for multi-step episodes).
@@ -176,6 +185,7 @@ class OffPolicyAgent {
   Normalizer obs_norm_, goal_norm_;
   Batch batch_;
   MatR act_input_, nt_obs_, nt_goal_;
+  LocalRefiner refiner_;
   Rng eval_rng_;
   std::int64_t env_steps_ = 0;
 };

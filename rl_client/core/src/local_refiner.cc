@@ -1,0 +1,108 @@
+#include "reach/rl/local_refiner.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+namespace reach::rl {
+
+LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
+    : action_dim_(action_dim), goal_dim_(goal_dim), config_(config) {
+  if (config_.iterations < 0) throw std::invalid_argument("refine: iterations must be >= 0");
+  if (!config_.enabled()) return;
+  if (config_.neighbours < action_dim + 2) {
+    throw std::invalid_argument("refine: neighbours must exceed the action dimension + 1");
+  }
+  if (!(config_.ridge >= 0) || !(config_.damping > 0) || !(config_.trust > 0)) {
+    throw std::invalid_argument("refine: ridge must be >= 0, damping and trust > 0");
+  }
+  const int k = config_.neighbours, p = action_dim + 1;
+  nearest_.resize(k);
+  design_.resize(k, p);
+  targets_.resize(k, goal_dim);
+  weights_.resize(k);
+  normal_.resize(p, p);
+  rhs_.resize(p, goal_dim);
+  beta_.resize(p, goal_dim);
+  jacobian_.resize(goal_dim, action_dim);
+  jjt_.resize(goal_dim, goal_dim);
+  offset_.resize(goal_dim);
+  g_.resize(goal_dim);
+  miss_.resize(goal_dim);
+  a_.resize(action_dim);
+  best_a_.resize(action_dim);
+  delta_.resize(action_dim);
+}
+
+double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
+  const int n = replay.size();
+  if (dist2_.size() < n) {
+    dist2_.resize(replay.capacity());
+    order_.resize(replay.capacity());
+  }
+  dist2_.head(n) =
+      (replay.action.leftCols(n).cast<double>().colwise() - a).colwise().squaredNorm().transpose();
+  for (int i = 0; i < n; ++i) {
+    if (replay.episodeLength(i) == 0) dist2_[i] = std::numeric_limits<double>::infinity();
+  }
+  std::iota(order_.begin(), order_.begin() + n, 0);
+  const int k = config_.neighbours;
+  std::nth_element(order_.begin(), order_.begin() + (k - 1), order_.begin() + n,
+                   [&](int i, int j) { return dist2_[i] < dist2_[j]; });
+  std::copy(order_.begin(), order_.begin() + k, nearest_.begin());
+  return dist2_[order_[k - 1]];
+}
+
+void LocalRefiner::fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a, double radius2) {
+  for (int r = 0; r < config_.neighbours; ++r) {
+    const int i = nearest_[r];
+    // Tricube weights in distance: the nearest neighbours shape the local slope most.
+    const double u = std::sqrt(std::min(dist2_[i] / (radius2 * 1.0001), 1.0));
+    weights_[r] = std::pow(1.0 - u * u * u, 3) + 1e-6;
+    design_(r, 0) = 1.0;
+    design_.row(r).tail(action_dim_) = (replay.action.col(i).cast<double>() - a).transpose();
+    targets_.row(r) = replay.next_achieved.col(i).cast<double>().transpose();
+  }
+  normal_.noalias() = design_.transpose() * weights_.asDiagonal() * design_;
+  normal_.diagonal().tail(action_dim_).array() += config_.ridge;
+  rhs_.noalias() = design_.transpose() * weights_.asDiagonal() * targets_;
+  beta_ = normal_.ldlt().solve(rhs_);
+  offset_ = beta_.row(0).transpose();
+  jacobian_ = beta_.bottomRows(action_dim_).transpose();
+}
+
+void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
+  // Minimum-norm damped least squares: delta = J^T (J J^T + lambda I)^-1 (g - c).
+  jjt_.noalias() = jacobian_ * jacobian_.transpose();
+  jjt_.diagonal().array() += config_.damping;
+  miss_ = g - offset_;
+  delta_.noalias() = jacobian_.transpose() * jjt_.ldlt().solve(miss_);
+  const double norm = delta_.norm();
+  if (norm > limit) delta_ *= limit / norm;
+}
+
+void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired,
+                          MatRef<Real> action) {
+  if (!config_.enabled() || replay.validCount() < 4 * config_.neighbours) return;
+  a_ = action.col(0).cast<double>();
+  g_ = desired.col(0).cast<double>();
+  double best_miss = std::numeric_limits<double>::infinity();
+  // One fit more than steps: the last one only judges the last step.
+  for (int it = 0; it <= config_.iterations; ++it) {
+    const double radius2 = findNeighbours(replay, a_);
+    fitModel(replay, a_, radius2);
+    const double miss = (g_ - offset_).norm();
+    if (!(miss < best_miss)) break;
+    best_miss = miss;
+    best_a_ = a_;
+    if (it == config_.iterations) break;
+    solveStep(g_, config_.trust * std::sqrt(radius2));
+    a_ = (a_ + delta_).cwiseMax(-1.0).cwiseMin(1.0);
+  }
+  action.col(0) = best_a_.cast<Real>();
+}
+
+}  // namespace reach::rl

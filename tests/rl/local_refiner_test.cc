@@ -1,0 +1,115 @@
+// Local-model refinement (rl/local_refiner.h) on the toy arm's one-step map, whose outcome of an
+// action is known exactly: the refined action must reach the goal far more precisely than the
+// perturbed one it starts from, stay in bounds, and do nothing when off or without data.
+#include "reach/rl/local_refiner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "reach/common/rng.h"
+#include "reach/rl/toy_env.h"
+
+namespace reach::rl {
+namespace {
+
+constexpr TransitionDims kDims{6, 2, 2};
+
+// The toy arm's one-step outcome of a normalised action (ToyArmEnv::step).
+Eigen::Vector2d outcome(const VecR& a) {
+  const double pi = std::numbers::pi;
+  const auto ee = ToyArmEnv::forwardKinematics(pi * a[0], 0.5 * pi * (a[1] + 1.0));
+  return {ee[0], ee[1]};
+}
+
+// n one-step transitions with uniform random actions and their exact outcomes.
+ReplayBuffer toyReplay(int n, std::uint64_t seed) {
+  ReplayBuffer rb(kDims, n);
+  Rng rng(seed);
+  for (int i = 0; i < n; ++i) {
+    EpisodeBuffer ep(kDims);
+    VecR o = VecR::Zero(6), ag = VecR::Zero(2), dg = VecR::Zero(2), a(2);
+    a << static_cast<Real>(rng.uniform(-1, 1)), static_cast<Real>(rng.uniform(-1, 1));
+    const VecR ag2 = outcome(a).cast<Real>();
+    ep.append(o, ag, dg, a, 0.0f, o, ag2, true, false);
+    rb.addEpisode(ep);
+  }
+  return rb;
+}
+
+RefineConfig on() {
+  RefineConfig c;
+  c.iterations = 3;
+  c.neighbours = 16;
+  return c;
+}
+
+// The affine model's bias over its neighbourhood bounds the precision: 2.6 mm mean miss with
+// 4000 transitions, 1.5 mm with 16000 (from 22 mm).
+TEST(LocalRefiner, ReachesGoalsFarMorePreciselyThanTheActionItStartsFrom) {
+  const ReplayBuffer rb = toyReplay(16000, 1);
+  LocalRefiner refiner(2, 2, on());
+  Rng rng(2);
+  double before = 0, after = 0;
+  const int goals = 200;
+  for (int k = 0; k < goals; ++k) {
+    // A reachable goal away from the joint limits, and an action that misses it by ~2-5 cm.
+    VecR exact(2);
+    exact << static_cast<Real>(rng.uniform(-0.8, 0.8)), static_cast<Real>(rng.uniform(-0.6, 0.6));
+    const VecR goal = outcome(exact).cast<Real>();
+    VecR a = exact;
+    a[0] += static_cast<Real>(rng.uniform(-0.02, 0.02));
+    a[1] += static_cast<Real>(rng.uniform(-0.02, 0.02));
+    before += (outcome(a) - goal.cast<double>()).norm();
+    refiner.refine(rb, goal, a);
+    ASSERT_TRUE(a.allFinite());
+    after += (outcome(a) - goal.cast<double>()).norm();
+  }
+  std::printf("toy arm: mean miss %.4f m before refinement, %.5f m after\n", before / goals,
+              after / goals);
+  EXPECT_GT(before / goals, 0.01);
+  EXPECT_LT(after, before / 10);
+}
+
+TEST(LocalRefiner, UnreachableGoalKeepsTheActionInBounds) {
+  const ReplayBuffer rb = toyReplay(4000, 3);
+  LocalRefiner refiner(2, 2, on());
+  VecR goal(2), a(2);
+  goal << 5.0f, 5.0f;  // far outside the 1 m workspace
+  a << 0.9f, -0.9f;
+  refiner.refine(rb, goal, a);
+  EXPECT_TRUE(a.allFinite());
+  EXPECT_LE(a.cwiseAbs().maxCoeff(), 1.0f);
+}
+
+TEST(LocalRefiner, DoesNothingWhenOffOrWithoutEnoughData) {
+  const ReplayBuffer big = toyReplay(4000, 4), small = toyReplay(40, 4);
+  VecR goal(2), start(2);
+  goal << 0.3f, 0.4f;
+  start << 0.2f, 0.1f;
+  VecR a = start;
+  LocalRefiner(2, 2, RefineConfig{}).refine(big, goal, a);
+  EXPECT_EQ(a, start);
+  LocalRefiner(2, 2, on()).refine(small, goal, a);  // fewer than 4 x 16 transitions
+  EXPECT_EQ(a, start);
+  LocalRefiner(2, 2, on()).refine(big, goal, a);
+  EXPECT_NE(a, start);
+}
+
+TEST(LocalRefiner, RejectsConfigurationsThatCannotFitAModel) {
+  RefineConfig c = on();
+  c.neighbours = 3;  // an affine model in 2 actions needs more than 3 points
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = on();
+  c.damping = 0;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c.iterations = -1;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = RefineConfig{};  // off: nothing to validate
+  c.neighbours = 0;
+  EXPECT_NO_THROW(LocalRefiner(2, 2, c));
+}
+
+}  // namespace
+}  // namespace reach::rl
