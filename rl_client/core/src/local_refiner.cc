@@ -1,6 +1,5 @@
 #include "reach/rl/local_refiner.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -35,6 +34,9 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   a_.resize(action_dim);
   best_a_.resize(action_dim);
   delta_.resize(action_dim);
+  coeff_.resize(goal_dim);
+  normal_ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(p);
+  jjt_ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(goal_dim);
 }
 
 double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
@@ -69,7 +71,8 @@ void LocalRefiner::fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a
   normal_.noalias() = design_.transpose() * weights_.asDiagonal() * design_;
   normal_.diagonal().tail(action_dim_).array() += config_.ridge;
   rhs_.noalias() = design_.transpose() * weights_.asDiagonal() * targets_;
-  beta_ = normal_.ldlt().solve(rhs_);
+  normal_ldlt_.compute(normal_);
+  beta_ = normal_ldlt_.solve(rhs_);
   offset_ = beta_.row(0).transpose();
   jacobian_ = beta_.bottomRows(action_dim_).transpose();
 }
@@ -79,7 +82,9 @@ void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
   jjt_.noalias() = jacobian_ * jacobian_.transpose();
   jjt_.diagonal().array() += config_.damping;
   miss_ = g - offset_;
-  delta_.noalias() = jacobian_.transpose() * jjt_.ldlt().solve(miss_);
+  jjt_ldlt_.compute(jjt_);
+  coeff_ = jjt_ldlt_.solve(miss_);
+  delta_.noalias() = jacobian_.transpose() * coeff_;
   const double norm = delta_.norm();
   if (norm > limit) delta_ *= limit / norm;
 }

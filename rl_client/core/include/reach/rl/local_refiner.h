@@ -13,6 +13,7 @@
 // unmoved joints ignored the action); the app's config check enforces both.
 // Measured on the default experiment (seeds 1/2/3, avg d): 0.0119/0.0136/0.0146 m for the
 // policy alone, 0.0073/0.0091/0.0091 m refined.
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "reach/rl/replay_buffer.h"
@@ -62,7 +63,8 @@ class LocalRefiner {
   Eigen::VectorXd dist2_;
   std::vector<int> order_, nearest_;
   Eigen::MatrixXd design_, targets_, normal_, rhs_, beta_, jacobian_, jjt_;
-  Eigen::VectorXd offset_, weights_, a_, best_a_, g_, miss_, delta_;
+  Eigen::VectorXd offset_, weights_, a_, best_a_, g_, miss_, delta_, coeff_;
+  Eigen::LDLT<Eigen::MatrixXd> normal_ldlt_, jjt_ldlt_;  // preallocated factorisations
 };
 
 }  // namespace reach::rl
