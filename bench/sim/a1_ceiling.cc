@@ -3,7 +3,8 @@
 // servo's stall on the table included), then, per target, a pattern search from the five
 // best grid commands; prints the success rates an optimal A1 policy would reach.
 // Usage: reach-a1-ceiling [episodes=500] [evaluation seed=987654321]
-// Measured (2-core dev machine, ~6 min): avg d 0.0212 m; 15 cm 0.974, 10 cm 0.926.
+// Measured (2-core dev machine, ~6 min): avg d 0.0212 m; success 1.000 / 0.974 / 0.926 /
+// 0.890 / 0.856 / 0.804 at 20 / 15 / 10 / 7 / 5 / 3 cm.
 #include <algorithm>
 #include <array>
 #include <cmath>
