@@ -46,6 +46,7 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
 
   EvalReport rep;
   rep.summary = summarize(distances, c.evaluation.thresholds);
+  rep.refine_iterations = c.hp.refine_iterations;
   const RunLabels labels =
       labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
   rep.markdown = markdownTable(labels, rep.summary);

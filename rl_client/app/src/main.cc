@@ -105,6 +105,12 @@ void printReport(const reach::agent::EvalReport& r) {
   std::printf("average distance %.4f m (std %.4f, median %.4f) over %d episodes\n",
               r.summary.mean_distance, r.summary.std_distance, r.summary.median_distance,
               r.summary.episodes);
+  if (r.refine_iterations > 0) {
+    std::printf(
+        "actions refined on the replay's local model (%d steps; "
+        "reach-agent eval --refine-iterations 0: the policy alone)\n",
+        r.refine_iterations);
+  }
   std::printf("evaluation: %s\n            %s\npictures:   %s\n", r.json_path.c_str(),
               r.markdown_path.c_str(), r.targets_picture.c_str());
   if (!r.curves_picture.empty()) std::printf("            %s\n", r.curves_picture.c_str());

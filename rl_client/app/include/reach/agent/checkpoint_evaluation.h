@@ -25,6 +25,7 @@ struct EvalOptions {
 
 struct EvalReport {
   EvaluationSummary summary;
+  int refine_iterations = 0;  // the actions were refined on the replay (rl/local_refiner.h)
   std::string markdown;
   std::string json_path, markdown_path, targets_picture, curves_picture;  // curves may be empty
 };

@@ -12,7 +12,10 @@
 // replay must hold no transitions of an earlier curriculum stage with fewer joints (their
 // unmoved joints ignored the action); the app's config check enforces both.
 // Measured on the default experiment (seeds 1/2/3, avg d): 0.0119/0.0136/0.0146 m for the
-// policy alone, 0.0073/0.0091/0.0091 m refined.
+// policy alone, 0.0073/0.0091/0.0091 m refined. The precision left is the affine model's
+// curvature error over neighbourhoods ~0.15 action units wide (the replay's density in six
+// dimensions); a local quadratic model (28 terms, 128 neighbours) gained only ~5 %
+// (0.0071/0.0085/0.0087 m) and is not worth its cost.
 #include <Eigen/Cholesky>
 #include <vector>
 
