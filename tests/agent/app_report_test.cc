@@ -133,6 +133,14 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
   EXPECT_EQ(j["training_episodes"], 1234);
   EXPECT_EQ(j["evaluation_seed"], 3);
   EXPECT_EQ(j["refine_iterations"], 0);  // the policy alone
+  {  // configured, but an agent without a replay has nothing to refine on: recorded as not done
+    ExperimentConfig refined = c;
+    refined.hp.refine_iterations = 3;
+    const EvalReport r2 = evaluateAgent(*agent, refined, "A1", 1234, toys, o);
+    EXPECT_EQ(r2.refine_iterations, 0);
+    std::ifstream in2(r2.json_path);
+    EXPECT_EQ(nlohmann::json::parse(in2)["refine_iterations"], 0);
+  }
   EXPECT_NEAR(j["mean_distance"].get<double>(), sum / 10, 1e-6);
   ASSERT_EQ(j["outcomes"].size(), 10u);
   // The targets come from the observations (float).

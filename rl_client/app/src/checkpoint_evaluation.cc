@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -28,7 +29,6 @@ RunLabels labelsFor(const ExperimentConfig& c, const std::string& agent_space,
   l.her = c.her.strategy != "none" && c.her.k > 0;
   l.episodes = training_episodes;
   l.final_threshold = final_threshold;
-  l.refine_iterations = c.hp.refine_iterations;
   return l;
 }
 
@@ -46,9 +46,15 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
 
   EvalReport rep;
   rep.summary = summarize(distances, c.evaluation.thresholds);
-  rep.refine_iterations = c.hp.refine_iterations;
-  const RunLabels labels =
-      labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
+  // What was done, not what was configured: without a replay there is nothing to refine on.
+  rep.refine_iterations = agent.refinesActions() ? c.hp.refine_iterations : 0;
+  if (c.hp.refine_iterations > 0 && rep.refine_iterations == 0) {
+    std::fprintf(stderr,
+                 "reach-agent: refine_iterations set but the replay holds fewer than 4 x "
+                 "refine_neighbours transitions; evaluating the policy alone\n");
+  }
+  RunLabels labels = labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
+  labels.refine_iterations = rep.refine_iterations;
   rep.markdown = markdownTable(labels, rep.summary);
   fs::create_directories(o.out_dir);
   const fs::path d(o.out_dir);

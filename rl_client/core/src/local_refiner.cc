@@ -91,7 +91,7 @@ void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
 
 void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired,
                           MatRef<Real> action) {
-  if (!config_.enabled() || replay.validCount() < 4 * config_.neighbours) return;
+  if (!active(replay)) return;
   a_ = action.col(0).cast<double>();
   g_ = desired.col(0).cast<double>();
   double best_miss = std::numeric_limits<double>::infinity();

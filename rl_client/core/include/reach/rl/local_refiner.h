@@ -51,6 +51,10 @@ class LocalRefiner {
   // the replay holds fewer than 4 x neighbours transitions.
   void refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired, MatRef<Real> action);
   const RefineConfig& config() const { return config_; }
+  // Whether refine() changes anything with this replay (enabled, and enough transitions).
+  bool active(const ReplayBuffer& replay) const {
+    return config_.enabled() && replay.validCount() >= 4 * config_.neighbours;
+  }
 
  private:
   // Fills nearest_ with the indices of the config's neighbours nearest to a; returns the

@@ -111,6 +111,9 @@ class OffPolicyAgent {
   // policy itself (refined, they lowered the threshold before the policy was ready: default
   // experiment seed 2, avg d 0.0124 m against 0.0091 m refined at the end only).
   void refineActions(const GoalObservationBatch& obs, MatR& actions);
+  // Whether refineActions() changes anything (configured, and a replay to refine on: a
+  // checkpoint saved without its replay has none).
+  bool refinesActions() const { return refiner_.active(replay_); }
   // `updates` gradient updates on batches from the replay buffer.
   void train(int updates);
   // Noise-free episodes on env (use a separate env from training for multi-step episodes).
