@@ -6,6 +6,7 @@
 #               the curriculum's noise-free evaluations, ~8 % more episodes, still run)
 #   default   - the README's main job as configured (SAC, 5 updates per episode, overlapped)
 #   serial    - the same with collection and training one after the other (no overlap)
+#   no-rexp   - default without refined exploration (its cost: refined actions on the learner)
 # Usage: scripts/bench-train.sh [build-dir] [--episodes N]   (default 18000)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -37,3 +38,4 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 run collect --set hyperparameters.learning_starts=$((episodes + 1000))
 run default
 run serial --set hyperparameters.overlap_collection=false
+run no-rexp --set hyperparameters.refine_explore_fraction=0

@@ -13,14 +13,21 @@
 # - The final actions are refined on the replay (refine_iterations; rl/local_refiner.h): an
 #   affine model fitted to the outcomes of the 64 replayed actions nearest the policy's, three
 #   damped Gauss-Newton steps. The sparse critic says nothing inside 2 cm; the replay's
-#   outcomes do. Training is untouched (the curriculum judges the policy alone), nothing is
-#   simulated; `reach-agent eval --refine-iterations 0` evaluates the policy alone.
-# Measured (this config, seeds 1/2/3, 2-core machine), refined / policy alone: avg d
-# 0.0073/0.0091/0.0091 m / 0.0119/0.0136/0.0146; 5 cm 0.998/0.992/0.998 / 0.990/0.972/0.976;
-# 3 cm 0.988/0.968/0.974 / 0.978/0.932/0.924; 2 cm 0.978/0.942/0.950 / 0.906/0.870/0.866;
-# 1 cm 0.83/0.80/0.73 / 0.49/0.55/0.43. ~35 s of training.
-# Refinement settings (avg d, seeds 1/2/3): 1 step 0.0078/0.0095/0.0100, 6 steps
-# 0.0076/0.0098/0.0091, 32 neighbours 0.0075/0.0089/0.0091, 128 0.0079/0.0095/0.0093,
+#   outcomes do. Nothing is simulated; the curriculum judges the policy alone;
+#   `reach-agent eval --refine-iterations 0` evaluates the policy alone.
+# - Refined exploration (refine_explore_*): half the exploration actions are the refined
+#   deterministic action plus noise of 0.01 action units, so the replay gathers outcomes near
+#   the solutions, where the local models are fitted.
+# Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0053/0.0058/0.0048 m; 5 cm
+# 0.998/0.994/0.996; 3 cm 0.988 on all three; 2 cm 0.972/0.976/0.976; 1 cm 0.914/0.868/0.884;
+# 10 cm 1.000. Without refined exploration 0.0073/0.0091/0.0091 m (1 cm 0.83/0.80/0.73);
+# the policy alone 0.0119/0.0136/0.0146 m (1 cm 0.49/0.55/0.43).
+# Refined exploration (avg d, seeds 1/2/3): fraction 0.5, noise 0.02 0.0058/0.0068/0.0053;
+# 0.005 0.0051/0.0057/0.0051; fraction 1 (noise 0.02) 0.0085/0.0085/0.0075; noise 0.01, 0.3
+# 0.0054/0.0073/0.0055; 0.7 0.0052/0.0062/0.0055. It costs ~20 % of the wall time (0.7 ms
+# per refined action on the learner's thread).
+# Refinement settings (evaluation only, avg d, seeds 1/2/3): 1 step 0.0078/0.0095/0.0100,
+# 6 steps 0.0076/0.0098/0.0091, 32 neighbours 0.0075/0.0089/0.0091, 128 0.0079/0.0095/0.0093,
 # damping 3e-2 0.0076/0.0088/0.0095; damping 1e-4 (seed 1) 0.0170, worse than none.
 # How it got here (avg d in m, seeds 1/2/3 unless said): paper recipe on Reach's update
 # schedule 0.0242/0.0354 (seeds 1/2); + Q-filtered cloning of replayed actions (bc_weight 1,
@@ -59,6 +66,8 @@ hyperparameters:
   entropy_coef: 0.007 # the paper's fixed coefficient
   policy_average: 0.002  # deterministic actions from a Polyak average of the actor (see above)
   refine_iterations: 3  # deterministic actions refined on the replay's local model (see above)
+  refine_explore_fraction: 0.5  # half the exploration actions refined + noise (see above)
+  refine_explore_noise: 0.01
 her:
   strategy: future
   k: 4

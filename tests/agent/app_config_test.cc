@@ -134,6 +134,12 @@ TEST(ExperimentConfig, RefinementNeedsOneStepEpisodesAndNoEarlierStageInTheRepla
             std::string::npos);
   EXPECT_NE(errorOf("hyperparameters: {refine_damping: 0}\n").find("refine_damping"),
             std::string::npos);
+  EXPECT_NE(errorOf("hyperparameters: {refine_explore_fraction: 0.5}\n")
+                .find("refine_iterations: > 0 needed by refine_explore_fraction"),
+            std::string::npos);
+  EXPECT_NE(errorOf("hyperparameters: {refine_iterations: 3, refine_explore_fraction: 2}\n")
+                .find("refine_explore_fraction"),
+            std::string::npos);
 }
 
 TEST(ExperimentConfig, EntropyCoefficientFixedOrAuto) {

@@ -106,6 +106,12 @@ TEST(LocalRefiner, RejectsConfigurationsThatCannotFitAModel) {
   EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
   c.iterations = -1;
   EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = on();
+  c.explore_fraction = 1.5;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = RefineConfig{};
+  c.explore_fraction = 0.5;  // refined exploration needs refinement
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
   c = RefineConfig{};  // off: nothing to validate
   c.neighbours = 0;
   EXPECT_NO_THROW(LocalRefiner(2, 2, c));

@@ -240,5 +240,43 @@ TEST(Refinement, SacOnTheToyArmMissesFarLessWithRefinedActions) {
   EXPECT_LT(refined, raw / 2);  // measured: 0.0409 -> 0.0140 m
 }
 
+// Collects the final distance of every training episode.
+struct DistanceLog : TrainingCallback {
+  std::vector<double> distances;
+  void onEpisodeEnd(OffPolicyAgent&, const EpisodeSummary& e) override {
+    distances.push_back(e.final_distance);
+  }
+};
+
+// Refined exploration: exploration actions become the refined deterministic action (plus
+// noise, here none), so the replay gathers outcomes near the solutions: late in training its
+// episodes must land far closer to their goals than SAC's own exploration does. (On the toy arm
+// the final policy does not gain from it: 2000 random 2-D actions are already dense and SAC
+// loses half its exploration, 0.0245 vs 0.0302 m refined at fraction 0.5. Its gain is on the
+// 6-joint arm: rl_client/experiments/default.yaml.)
+TEST(Refinement, RefinedExplorationActsWithRefinedActions) {
+  double late[2] = {0, 0};
+  for (int run = 0; run < 2; ++run) {
+    auto c = toyConfig();
+    c.gradient_steps = 4;
+    c.learning_starts = 2000;
+    c.refine.iterations = 3;
+    c.refine.neighbours = 16;
+    c.refine.explore_fraction = run == 0 ? 0.0 : 1.0;
+    c.refine.explore_noise = 0.0;
+    Sac agent(c);
+    auto env = makeEnv(4, 5);
+    DistanceLog log;
+    agent.learn(*env, 6000, &log);
+    ASSERT_EQ(log.distances.size(), 6000u);
+    for (int e = 5000; e < 6000; ++e) late[run] += log.distances[e] / 1000;
+  }
+  std::printf(
+      "last 1000 training episodes: mean distance %.4f m (SAC exploration), %.4f m "
+      "(refined exploration)\n",
+      late[0], late[1]);
+  EXPECT_LT(late[1], late[0] / 2);
+}
+
 }  // namespace
 }  // namespace reach::rl

@@ -39,6 +39,8 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.refine.neighbours = hp.refine_neighbours;
   a.refine.damping = hp.refine_damping;
   a.refine.trust = hp.refine_trust;
+  a.refine.explore_fraction = hp.refine_explore_fraction;
+  a.refine.explore_noise = hp.refine_explore_noise;
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

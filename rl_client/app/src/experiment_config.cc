@@ -111,6 +111,8 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
       "in 8..4096");
   s.get<double>("refine_damping", hp.refine_damping, positive, "> 0");
   s.get<double>("refine_trust", hp.refine_trust, positive, "> 0");
+  s.get<double>("refine_explore_fraction", hp.refine_explore_fraction, fraction, "in [0, 1]");
+  s.get<double>("refine_explore_noise", hp.refine_explore_noise, nonneg, ">= 0");
   s.get<std::string>(
       "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
       "q or success");
@@ -299,8 +301,11 @@ void parseStages(Section& root, ExperimentConfig& c) {
 // alone: one-step episodes, and no transitions of an earlier stage in the replay (their
 // unmoved joints ignored the action).
 void checkRefinement(const ExperimentConfig& c) {
-  if (c.hp.refine_iterations == 0) return;
   const std::string key = "hyperparameters.refine_iterations";
+  if (c.hp.refine_iterations == 0) {
+    if (c.hp.refine_explore_fraction > 0) fail(key, "> 0 needed by refine_explore_fraction");
+    return;
+  }
   if (c.max_tries > 1) fail(key, "needs one-step episodes (max_tries 1)");
   if (c.stages.size() > 1 && c.stages.back().episodes < c.hp.buffer_size) {
     fail(key,

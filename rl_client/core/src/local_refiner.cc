@@ -11,6 +11,13 @@ namespace reach::rl {
 LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
     : action_dim_(action_dim), goal_dim_(goal_dim), config_(config) {
   if (config_.iterations < 0) throw std::invalid_argument("refine: iterations must be >= 0");
+  if (!(config_.explore_fraction >= 0 && config_.explore_fraction <= 1) ||
+      !(config_.explore_noise >= 0)) {
+    throw std::invalid_argument("refine: explore_fraction must be in [0, 1], explore_noise >= 0");
+  }
+  if (config_.explore_fraction > 0 && !config_.enabled()) {
+    throw std::invalid_argument("refine: explore_fraction needs iterations > 0");
+  }
   if (!config_.enabled()) return;
   if (config_.neighbours < action_dim + 2) {
     throw std::invalid_argument("refine: neighbours must exceed the action dimension + 1");

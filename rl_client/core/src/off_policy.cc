@@ -26,6 +26,7 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
       goal_norm_(config.goal_dim, config.obs_clip),
       batch_(dimsOf(config), config.batch_size),
       refiner_(config.action_dim, config.goal_dim, config.refine),
+      refined_(config.action_dim, config.max_act_batch),
       eval_rng_(Rng::derived(config.seed, kEvalStream)) {
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
@@ -124,6 +125,20 @@ void OffPolicyAgent::act(const GoalObservationBatch& obs, bool deterministic, Ma
   }
 }
 
+void OffPolicyAgent::exploreRefined(const GoalObservationBatch& obs, MatR& actions) {
+  const RefineConfig& r = config_.refine;
+  if (r.explore_fraction <= 0 || !refinesActions()) return;
+  act(obs, true, refined_);
+  for (int j = 0; j < actions.cols(); ++j) {
+    if (rng_.uniform() >= r.explore_fraction) continue;
+    refiner_.refine(replay_, obs.desired_goal.col(j), refined_.col(j));
+    for (int k = 0; k < actions.rows(); ++k) {
+      const double a = refined_(k, j) + r.explore_noise * rng_.normal();
+      actions(k, j) = static_cast<Real>(std::clamp(a, -1.0, 1.0));
+    }
+  }
+}
+
 void OffPolicyAgent::refineActions(const GoalObservationBatch& obs, MatR& actions) {
   if (!config_.refine.enabled()) return;
   for (int j = 0; j < actions.cols(); ++j) {
@@ -161,6 +176,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
       randomActions(actions);
     } else {
       act(obs, false, actions);
+      exploreRefined(obs, actions);
     }
     const bool train_now =
         env_steps_ + n > config_.learning_starts && vec_step % config_.train_freq == 0;

@@ -11,8 +11,12 @@
 // from a fixed reset pose (the reaching task's): neighbours are chosen in action space. The
 // replay must hold no transitions of an earlier curriculum stage with fewer joints (their
 // unmoved joints ignored the action); the app's config check enforces both.
+// Used twice (OffPolicyAgent): on the deterministic actions of the final evaluation, and,
+// optionally, on a share of the exploration actions (plus a little noise), so that the replay
+// gathers outcomes near the solutions, where the models are fitted.
 // Measured on the default experiment (seeds 1/2/3, avg d): 0.0119/0.0136/0.0146 m for the
-// policy alone, 0.0073/0.0091/0.0091 m refined. The precision left is the affine model's
+// policy alone, 0.0073/0.0091/0.0091 m refined, 0.0053/0.0058/0.0048 m with refined
+// exploration too. The precision left is the affine model's
 // curvature error over neighbourhoods ~0.15 action units wide (the replay's density in six
 // dimensions); a local quadratic model (28 terms, 128 neighbours) gained only ~5 %
 // (0.0071/0.0085/0.0087 m) and is not worth its cost.
@@ -38,6 +42,11 @@ struct RefineConfig {
   // A step is at most this multiple of the farthest neighbour's distance: the affine model
   // holds only where its data is.
   double trust = 0.3;
+  // Refined exploration (training): this share of the exploration actions is the refined
+  // deterministic action plus Gaussian noise of std explore_noise (action units), so that the
+  // replay gathers outcomes near the solutions, where the local models need them; 0: off.
+  double explore_fraction = 0.0;
+  double explore_noise = 0.01;
   bool enabled() const { return iterations > 0; }
 };
 

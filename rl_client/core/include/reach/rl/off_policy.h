@@ -170,6 +170,9 @@ class OffPolicyAgent {
   // Columns of state_ / next_state_ whose transition is not terminal, gathered into
   // next_state_nt_; returns their count (targets are evaluated only for these).
   int gatherNonTerminal(const Batch& batch);
+  // Replaces a share of the exploration actions by refined deterministic ones plus a little
+  // noise (RefineConfig::explore_fraction).
+  void exploreRefined(const GoalObservationBatch& obs, MatR& actions);
 
   OffPolicyConfig config_;
   Rng rng_;
@@ -189,6 +192,7 @@ class OffPolicyAgent {
   Batch batch_;
   MatR act_input_, nt_obs_, nt_goal_;
   LocalRefiner refiner_;
+  MatR refined_;  // exploreRefined's deterministic actions
   Rng eval_rng_;
   std::int64_t env_steps_ = 0;
 };
