@@ -20,8 +20,9 @@
 #   the solutions, where the local models are fitted.
 # Measured (this config, seeds 1/2/3, 2-core machine): avg d 0.0053/0.0058/0.0048 m; 5 cm
 # 0.998/0.994/0.996; 3 cm 0.988 on all three; 2 cm 0.972/0.976/0.976; 1 cm 0.914/0.868/0.884;
-# 10 cm 1.000. Without refined exploration 0.0073/0.0091/0.0091 m (1 cm 0.83/0.80/0.73);
-# the policy alone 0.0119/0.0136/0.0146 m (1 cm 0.49/0.55/0.43).
+# 10 cm 1.000; the policy alone (eval --refine-iterations 0) 0.0105/0.0103/0.0097 m. Without
+# refined exploration 0.0073/0.0091/0.0091 m (1 cm 0.83/0.80/0.73), the policy alone then
+# 0.0119/0.0136/0.0146 m (1 cm 0.49/0.55/0.43).
 # Refined exploration (avg d, seeds 1/2/3): fraction 0.5, noise 0.02 0.0058/0.0068/0.0053;
 # 0.005 0.0051/0.0057/0.0051; fraction 1 (noise 0.02) 0.0085/0.0085/0.0075; noise 0.01, 0.3
 # 0.0054/0.0073/0.0055; 0.7 0.0052/0.0062/0.0055. It costs ~20 % of the wall time (0.7 ms

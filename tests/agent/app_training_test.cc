@@ -9,6 +9,7 @@
 #include "app_toy_provider.h"
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/checkpoint.h"
+#include "reach/agent/checkpoint_evaluation.h"
 #include "reach/agent/curriculum_callback.h"
 #include "reach/agent/trainer.h"
 
@@ -189,6 +190,27 @@ TEST(Trainer, StagesContinueOrRestartTheAgent) {
   // The third stage restarted: its fresh agent has seen only its own 40 episodes.
   EXPECT_EQ(r.env_steps, 40);
   EXPECT_EQ(toys.envsMade(), 3);
+}
+
+// reach-agent eval --refine-iterations N: the override goes through the config checks, and 0
+// evaluates the policy alone even where the config also explores with refined actions.
+TEST(Checkpoint, EvaluationOverridesTheRefinement) {
+  std::string yaml = kToyYaml;
+  const std::string lr = "lr: 1.0e-3}";
+  yaml.replace(yaml.find(lr), lr.size(),
+               "lr: 1.0e-3, refine_iterations: 3, refine_neighbours: 8,\n"
+               "                  refine_explore_fraction: 0.5}");
+  const fs::path out = freshDir("refine_override");
+  testing::ToyProvider toys;
+  const TrainOutcome r = train(parseExperimentConfig(yaml), yaml, toys, quiet(out));
+  ASSERT_TRUE(r.completed);
+  EvalOptions o;
+  o.out_dir = (out / "eval").string();
+  EXPECT_EQ(evaluateCheckpoint(r.checkpoint_dir, toys, o).refine_iterations, 3);
+  o.refine_iterations = 0;
+  EXPECT_EQ(evaluateCheckpoint(r.checkpoint_dir, toys, o).refine_iterations, 0);
+  o.refine_iterations = 101;  // out of range: the parser's error, not a silent value
+  EXPECT_THROW(evaluateCheckpoint(r.checkpoint_dir, toys, o), std::invalid_argument);
 }
 
 TEST(Checkpoint, HalfWrittenGenerationIsIgnoredAndDamageDetected) {

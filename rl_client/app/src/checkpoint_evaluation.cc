@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/checkpoint.h"
@@ -81,8 +83,14 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
   const auto files = CheckpointDir(*located).latest();
   if (!files) throw std::runtime_error("no checkpoint in " + *located);
   const std::string yaml = rl::loadBytes(files->config);
-  ExperimentConfig c = parseExperimentConfig(yaml);
-  if (o.refine_iterations) c.hp.refine_iterations = *o.refine_iterations;
+  // The override goes through the parser like --set, so the config checks still apply.
+  std::vector<std::string> sets;
+  if (o.refine_iterations) {
+    sets.push_back("hyperparameters.refine_iterations=" + std::to_string(*o.refine_iterations));
+    // An evaluation does not explore: refined exploration must not veto the policy alone.
+    if (*o.refine_iterations == 0) sets.push_back("hyperparameters.refine_explore_fraction=0");
+  }
+  const ExperimentConfig c = parseExperimentConfig(yaml, sets);
   const std::string space = agentSpaceForStage(c, files->stage);
   // The spec comes from an env of the final space; the agent's state from the checkpoint.
   EnvRequest r{space, space, 1, c.evaluation.seed};

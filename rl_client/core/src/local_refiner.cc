@@ -9,7 +9,7 @@
 namespace reach::rl {
 
 LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
-    : action_dim_(action_dim), goal_dim_(goal_dim), config_(config) {
+    : action_dim_(action_dim), config_(config) {
   if (config_.iterations < 0) throw std::invalid_argument("refine: iterations must be >= 0");
   if (!(config_.explore_fraction >= 0 && config_.explore_fraction <= 1) ||
       !(config_.explore_noise >= 0)) {
@@ -54,8 +54,10 @@ double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::Vec
   }
   dist2_.head(n) =
       (replay.action.leftCols(n).cast<double>().colwise() - a).colwise().squaredNorm().transpose();
-  for (int i = 0; i < n; ++i) {
-    if (replay.episodeLength(i) == 0) dist2_[i] = std::numeric_limits<double>::infinity();
+  if (replay.validCount() < n) {  // slots of episodes the ring overwrote in part
+    for (int i = 0; i < n; ++i) {
+      if (replay.episodeLength(i) == 0) dist2_[i] = std::numeric_limits<double>::infinity();
+    }
   }
   std::iota(order_.begin(), order_.begin() + n, 0);
   const int k = config_.neighbours;

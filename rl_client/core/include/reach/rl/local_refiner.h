@@ -14,12 +14,12 @@
 // Used twice (OffPolicyAgent): on the deterministic actions of the final evaluation, and,
 // optionally, on a share of the exploration actions (plus a little noise), so that the replay
 // gathers outcomes near the solutions, where the models are fitted.
-// Measured on the default experiment (seeds 1/2/3, avg d): 0.0119/0.0136/0.0146 m for the
-// policy alone, 0.0073/0.0091/0.0091 m refined, 0.0053/0.0058/0.0048 m with refined
-// exploration too. The precision left is the affine model's
-// curvature error over neighbourhoods ~0.15 action units wide (the replay's density in six
-// dimensions); a local quadratic model (28 terms, 128 neighbours) gained only ~5 %
-// (0.0071/0.0085/0.0087 m) and is not worth its cost.
+// Measured on the default experiment (seeds 1/2/3, avg d): trained without refined
+// exploration 0.0119/0.0136/0.0146 m for the policy alone, 0.0073/0.0091/0.0091 m refined;
+// with it 0.0105/0.0103/0.0097 m for the policy alone, 0.0053/0.0058/0.0048 m refined. The
+// precision left is the affine model's curvature error over neighbourhoods ~0.15 action units wide
+// (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
+// gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
 #include <Eigen/Cholesky>
 #include <vector>
 
@@ -59,7 +59,6 @@ class LocalRefiner {
   // predicts a smaller miss than the one it started from. Leaves the action unchanged while
   // the replay holds fewer than 4 x neighbours transitions.
   void refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired, MatRef<Real> action);
-  const RefineConfig& config() const { return config_; }
   // Whether refine() changes anything with this replay (enabled, and enough transitions).
   bool active(const ReplayBuffer& replay) const {
     return config_.enabled() && replay.validCount() >= 4 * config_.neighbours;
@@ -74,7 +73,7 @@ class LocalRefiner {
   // The damped least-squares step toward g on the current model, at most `limit` long.
   void solveStep(const Eigen::VectorXd& g, double limit);
 
-  int action_dim_, goal_dim_;
+  int action_dim_;
   RefineConfig config_;
   Eigen::VectorXd dist2_;
   std::vector<int> order_, nearest_;
