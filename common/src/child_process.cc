@@ -215,6 +215,11 @@ bool ChildProcess::reapIfExited(bool block) {
   while (::waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
   }
   exit_status_ = statusFromWait(st);
+  // The reader may not have read the last of the pipe yet: a caller that saw the exit must
+  // also see everything written before it. The group is dead, so EOF follows; the bound is
+  // for a grandchild that left the group and still holds the pipe.
+  std::unique_lock lock(mu_);
+  cv_.wait_for(lock, std::chrono::seconds(2), [this] { return eof_; });
   return true;
 }
 

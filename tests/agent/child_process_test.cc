@@ -22,12 +22,22 @@ TEST(ChildProcessTest, ExitCodeAndOutputLines) {
   auto child = ChildProcess::start("sh", {"-c", "echo one; echo two; exit 7"});
   ASSERT_TRUE(child->wait(10s).has_value());
   EXPECT_EQ(*child->exitStatus(), 7);
-  // The reader may still be draining the pipe after the exit.
-  ASSERT_TRUE(child->waitForLine("two", 5s).has_value());
   const auto lines = child->output();
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0], "one");
   EXPECT_EQ(lines[1], "two");
+}
+
+// A usage-error test once read the output right after the exit and missed the message: the
+// reader had not drained the pipe yet. Once the exit is seen, every line is there.
+TEST(ChildProcessTest, OutputIsCompleteOnceTheExitIsSeen) {
+  for (int run = 0; run < 20; ++run) {
+    auto child = ChildProcess::start("sh", {"-c", "seq 1 1500; echo last"});
+    ASSERT_TRUE(child->wait(10s).has_value());
+    const auto lines = child->output();
+    ASSERT_EQ(lines.size(), 1501u) << "run " << run;
+    EXPECT_EQ(lines.back(), "last");
+  }
 }
 
 TEST(ChildProcessTest, WaitForLineFindsPrefixAndSkipsOthers) {

@@ -67,10 +67,12 @@ TEST(EnvSecurityTest, StepsEpisodesOverTlsWithClientCertificateAndToken) {
   EXPECT_LT(Clock::now() - start, 5s);
 }
 
+// Short enough that a stopped server is noticed quickly, long enough (seconds) that a live
+// server on a loaded 2-core machine with CPU steal never misses it.
 GrpcEnvConfig shortDeadlines(std::vector<std::string> servers, int n) {
   GrpcEnvConfig c = fastRecovery(std::move(servers), n);
-  c.deadlines.call = 300ms;
-  c.deadlines.create = 300ms;
+  c.deadlines.call = 1500ms;
+  c.deadlines.create = 1500ms;
   c.reconnect.max_backoff = 100ms;
   c.reconnect.failover_after = 10s;
   c.reconnect.give_up_after = 20s;
@@ -94,7 +96,7 @@ TEST(EnvDeadlineTest, HungServerMissesTheDeadlineAndIsRecoveredOnceItAnswers) {
   {
     Stopped stopped(server.process->pid());
     std::thread resume([&] {
-      std::this_thread::sleep_for(800ms);
+      std::this_thread::sleep_for(3s);  // past the deadline, then some reconnect attempts
       ::kill(server.process->pid(), SIGCONT);
     });
     b.randomActions(rng);
@@ -102,8 +104,8 @@ TEST(EnvDeadlineTest, HungServerMissesTheDeadlineAndIsRecoveredOnceItAnswers) {
     resume.join();
   }
   const auto took = Clock::now() - start;
-  EXPECT_GE(took, 800ms);  // it did wait for the server rather than give up
-  EXPECT_LT(took, 5s);
+  EXPECT_GE(took, 3s);  // it did wait for the server rather than give up
+  EXPECT_LT(took, 10s);
   EXPECT_EQ(env.stats().reconnects, 1u);
   EXPECT_EQ(env.stats().dropped_episodes, 2u);
   EXPECT_EQ(b.step.dropped[0], 1);
@@ -118,9 +120,6 @@ TEST(EnvDeadlineTest, HungServerLosesItsSessionsToTheOtherServer) {
   auto s0 = startServer();
   auto s1 = startServer();
   auto c = shortDeadlines({s0.address, s1.address}, 4);
-  // The live server must never miss its deadline, even on a loaded 2-core CI machine.
-  c.deadlines.call = 1500ms;
-  c.deadlines.create = 1500ms;
   c.reconnect.failover_after = 500ms;
   GrpcVecEnv env(c);
   Buffers b(env);
@@ -130,7 +129,7 @@ TEST(EnvDeadlineTest, HungServerLosesItsSessionsToTheOtherServer) {
   const auto start = Clock::now();
   b.randomActions(rng);
   env.step(b.actions, b.step);
-  EXPECT_LT(Clock::now() - start, 5s);
+  EXPECT_LT(Clock::now() - start, 8s);
   EXPECT_EQ(env.stats().failovers, 1u);
   const std::vector<int> expected{0, 0, 0, 0};
   EXPECT_EQ(std::vector<int>(env.envServers().begin(), env.envServers().end()), expected);

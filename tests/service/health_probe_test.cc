@@ -41,13 +41,18 @@ ProbeResult runProbe(std::vector<std::string> args) {
 
 TEST(HealthProbeTest, ServingServerExitsZero) {
   ServerProcess server;
+  // A deadline far above the 2 s default: this checks exit statuses, and the default flaked
+  // once on a 2-core machine under CPU steal.
+  const std::string patient = "20000";
   for (const char* service : {"", "reach.v1.ReachSim"}) {
-    const auto r = runProbe({"--addr", server.address(), "--service", service});
+    const auto r =
+        runProbe({"--addr", server.address(), "--service", service, "--timeout-ms", patient});
     EXPECT_EQ(r.exit_status, 0) << service << ": " << r.output;
     EXPECT_NE(r.output.find("SERVING"), std::string::npos) << r.output;
   }
   // The server does not know the service: the call fails (NOT_FOUND), no status to report.
-  const auto unknown = runProbe({"--addr", server.address(), "--service", "no.such.Service"});
+  const auto unknown = runProbe(
+      {"--addr", server.address(), "--service", "no.such.Service", "--timeout-ms", patient});
   EXPECT_EQ(unknown.exit_status, 2) << unknown.output;
 }
 

@@ -56,7 +56,8 @@ class ChildProcess {
   // nullopt on timeout or when stdout closed without one.
   std::optional<std::string> waitForLine(std::string_view prefix,
                                          std::chrono::milliseconds timeout);
-  // The recorded stdout lines so far (the last max_recorded_lines).
+  // The recorded stdout lines so far (the last max_recorded_lines); once an exit was seen
+  // (wait, exitStatus, running, terminate, kill), all of them.
   std::vector<std::string> output() const;
 
   bool running();
