@@ -13,18 +13,12 @@
 #include "reach/agent/trainer.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/atomic_file.h"
+#include "scratch_dir.h"
 
 namespace reach::agent {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("reach_app_reproduction_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 ExperimentConfig shipped(const std::string& name) {
   return loadExperimentConfig(std::string(REACH_EXPERIMENTS_DIR) + "/" + name + ".yaml");
@@ -147,7 +141,7 @@ const SeedStat& successAt(const ExperimentResult& e, double threshold) {
 class ReproductionRuns : public ::testing::Test {
  protected:
   void SetUp() override {
-    runs_ = freshDir("runs");
+    runs_ = test::scratchDir("runs");
     const double d_a[] = {0.05, 0.06, 0.07}, r20_a[] = {1.0, 0.99, 0.98}, r5_a[] = {0.5, 0.6, 0.7};
     const double d_b[] = {0.04, 0.05, 0.09}, r10_b[] = {0.95, 0.9, 0.94}, r5_b[] = {0.5, 0.6, 0.4};
     for (int s = 0; s < 3; ++s) {
@@ -265,8 +259,8 @@ TEST_F(ReproductionRuns, ReportsBadRunsWithoutFailing) {
 }
 
 TEST(CollectRuns, MissingRunsDirectoryThrows) {
-  EXPECT_THROW(collectRuns((freshDir("none") / "absent").string()), std::runtime_error);
-  EXPECT_TRUE(collectRuns(freshDir("empty").string()).experiments.empty());
+  EXPECT_THROW(collectRuns((test::scratchDir("none") / "absent").string()), std::runtime_error);
+  EXPECT_TRUE(collectRuns(test::scratchDir("empty").string()).experiments.empty());
 }
 
 }  // namespace

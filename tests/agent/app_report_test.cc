@@ -16,18 +16,12 @@
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/rng.h"
+#include "scratch_dir.h"
 
 namespace reach::agent {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("reach_app_report_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 TEST(RollingStats, KeepsTheLastWindow) {
   RollingStats r(3);
@@ -47,7 +41,7 @@ TEST(RollingStats, KeepsTheLastWindow) {
 }
 
 TEST(MetricsCsv, WritesReadsAndCutsBackOnResume) {
-  const std::string path = (freshDir("csv") / "metrics.csv").string();
+  const std::string path = (test::scratchDir("csv") / "metrics.csv").string();
   std::uint64_t after_two = 0;
   {
     MetricsCsv csv(path, std::nullopt);
@@ -118,7 +112,7 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
     sum += std::fabs(t[0]);
     within_10 += std::fabs(t[0]) < 0.1;
   }
-  const fs::path out = freshDir("eval");
+  const fs::path out = test::scratchDir("eval");
   EvalOptions o;
   o.out_dir = out.string();
   const EvalReport r = evaluateAgent(*agent, c, "A1", 1234, toys, o);
@@ -167,7 +161,7 @@ bool isPng(const std::string& path) {
 }
 
 TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
-  const fs::path d = freshDir("pictures");
+  const fs::path d = test::scratchDir("pictures");
   std::vector<EpisodeOutcome> outcomes;
   Rng rng(11);
   for (int k = 0; k < 200; ++k) {

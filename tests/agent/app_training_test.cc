@@ -12,6 +12,7 @@
 #include "reach/agent/checkpoint_evaluation.h"
 #include "reach/agent/curriculum_callback.h"
 #include "reach/agent/trainer.h"
+#include "scratch_dir.h"
 
 namespace reach::agent {
 namespace {
@@ -34,12 +35,6 @@ evaluation: {episodes: 20}
 checkpoint_every: 120
 metrics_every: 20
 )";
-
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("reach_app_test_" + name);
-  fs::remove_all(d);
-  return d;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -115,7 +110,7 @@ TEST(CurriculumCallback, EvaluationScheduleLowersAfterAGoodEvaluation) {
 }
 
 TEST(Trainer, WritesMetricsAndCheckpointsAndLowersTheThreshold) {
-  const fs::path out = freshDir("metrics");
+  const fs::path out = test::scratchPath("metrics");
   const ExperimentConfig c = parseExperimentConfig(kToyYaml);
   testing::ToyProvider toys;
   const TrainOutcome r = train(c, kToyYaml, toys, quiet(out));
@@ -142,11 +137,11 @@ TEST(Trainer, WritesMetricsAndCheckpointsAndLowersTheThreshold) {
 TEST(Trainer, ResumedRunContinuesIdentically) {
   const ExperimentConfig full = parseExperimentConfig(kToyYaml);
   testing::ToyProvider toys;
-  const fs::path a = freshDir("continuous");
+  const fs::path a = test::scratchPath("continuous");
   const TrainOutcome whole = train(full, kToyYaml, toys, quiet(a));
 
   // A run stopped at the first checkpoint, then resumed with the full episode count.
-  const fs::path b = freshDir("resumed");
+  const fs::path b = test::scratchPath("resumed");
   const std::string first_yaml = applyOverrides(kToyYaml, {"episodes=120"});
   const TrainOutcome first = train(parseExperimentConfig(first_yaml), first_yaml, toys, quiet(b));
   EXPECT_EQ(first.episodes, 120);
@@ -163,7 +158,7 @@ TEST(Trainer, ResumedRunContinuesIdentically) {
 TEST(Trainer, InterruptWritesACheckpointToResumeFrom) {
   const ExperimentConfig c = parseExperimentConfig(kToyYaml);
   testing::ToyProvider toys;
-  const fs::path out = freshDir("interrupt");
+  const fs::path out = test::scratchPath("interrupt");
   std::atomic<bool> stop{true};
   TrainOptions o = quiet(out);
   o.interrupt = &stop;
@@ -185,7 +180,7 @@ TEST(Trainer, StagesContinueOrRestartTheAgent) {
                "  - {action_space: A1, episodes: 40, init_from_previous: false}\n");
   const ExperimentConfig c = parseExperimentConfig(yaml);
   testing::ToyProvider toys;
-  const TrainOutcome r = train(c, yaml, toys, quiet(freshDir("stages")));
+  const TrainOutcome r = train(c, yaml, toys, quiet(test::scratchPath("stages")));
   EXPECT_EQ(r.episodes, 120);
   // The third stage restarted: its fresh agent has seen only its own 40 episodes.
   EXPECT_EQ(r.env_steps, 40);
@@ -200,7 +195,7 @@ TEST(Checkpoint, EvaluationOverridesTheRefinement) {
   yaml.replace(yaml.find(lr), lr.size(),
                "lr: 1.0e-3, refine_iterations: 3, refine_neighbours: 8,\n"
                "                  refine_explore_fraction: 0.5}");
-  const fs::path out = freshDir("refine_override");
+  const fs::path out = test::scratchPath("refine_override");
   testing::ToyProvider toys;
   const TrainOutcome r = train(parseExperimentConfig(yaml), yaml, toys, quiet(out));
   ASSERT_TRUE(r.completed);
@@ -214,7 +209,7 @@ TEST(Checkpoint, EvaluationOverridesTheRefinement) {
 }
 
 TEST(Checkpoint, HalfWrittenGenerationIsIgnoredAndDamageDetected) {
-  const fs::path d = freshDir("manifest");
+  const fs::path d = test::scratchPath("manifest");
   CheckpointDir dir(d.string());
   auto write = [&](const std::string& agent_bytes) {
     return dir.write(
