@@ -44,8 +44,8 @@
 # the 8x relabelling: 0.0189/0.0218, 0.0167/0.0184 m). The simulation allows ~0.1 mm
 # (tests/sim/reachability_test.cc).
 # gamma and tau have no effect: every episode is one terminal step, so targets are r.
-# About 1-2 % of the eval targets (the table's far corners) cannot be reached within 2 mm
-# without the arm hitting the table.
+# 8 of the 500 eval targets (the table's far corners) lie more than 2 cm beyond the arm's
+# length: 0.984 at 2 cm is the most any policy can show (tests/sim/reachability_test.cc).
 name: default
 algorithm: sac
 reward: sparse

@@ -94,7 +94,9 @@ TEST(Reachability, InverseKinematicsSolutionsLandWithinMillimetresOnThePhysicalS
 // The paper's TD3 A1 rows reach 0.975-0.985 at 15 cm. With joints 4-6 at 0, A1 poses (a grid
 // over joints 1-3, 2.4 degree steps) come within 15 cm of ~99 % of spawned targets, but only
 // of ~96-97 % while every link frame stays above the table top: the targets near the base
-// need the arm through the table. Our A1 agents reach 95.5-97.1 %, at this ceiling.
+// need the arm through the table. Our A1 agents reach 95.5-97.1 %, at this ceiling. On 2000
+// targets: 0.985 ignoring the table (the paper's best A1 row, 0.985), 0.978 with link frames
+// down to the original's collision line (z 1.03, 3 cm into the top), 0.962 above the top.
 TEST(Reachability, JointsOneToThreeCannotReachEveryTargetAboveTheTable) {
   constexpr int kSteps = 75;
   std::vector<Eigen::Vector3d> any, clear;
@@ -132,6 +134,35 @@ TEST(Reachability, JointsOneToThreeCannotReachEveryTargetAboveTheTable) {
   EXPECT_GE(any_15 / n, 0.98);
   EXPECT_LT(clear_15 / n, 0.975) << "the paper's 15 cm rates would then be reachable here";
   EXPECT_GE(clear_20 / n, 0.99);
+}
+
+// The arm cannot be longer than its segments: shoulder to elbow, elbow to wrist, wrist to
+// tool point (0.915 m). Spawned targets beyond that plus 2 cm are missed by more than 2 cm
+// by any policy, so no evaluation can expect 99 % within 2 cm (the stretch aim).
+TEST(Reachability, TheTablesFarCornersLieBeyondTheArmsLength) {
+  const FkResult zero = hollieFk(Joints{});
+  const Eigen::Vector3d shoulder = zero.link_frames[2].translation();
+  const Eigen::Vector3d elbow = zero.link_frames[3].translation();
+  const Eigen::Vector3d wrist = zero.link_frames[5].translation();
+  const double length =
+      (elbow - shoulder).norm() + (wrist - elbow).norm() + (zero.tool.translation() - wrist).norm();
+  EXPECT_NEAR(length, 0.915, 0.002);  // facts: 0.35 + 0.305 + 0.10 + 0.16
+  auto world = makeWorld(1);
+  constexpr int kTargets = 20000;
+  int beyond_1cm = 0, beyond_2cm = 0;
+  for (int e = 0; e < kTargets; ++e) {
+    ResetSpec spec;
+    spec.seed = 90000 + e;
+    const double miss = (world->reset(spec).target - shoulder).norm() - length;
+    beyond_1cm += miss > 0.01;
+    beyond_2cm += miss > 0.02;
+  }
+  const double n = kTargets;
+  std::printf("arm length %.4f m; best possible success: 1 cm %.4f, 2 cm %.4f\n", length,
+              1 - beyond_1cm / n, 1 - beyond_2cm / n);
+  // Measured: 1 cm 0.983, 2 cm 0.987 (the 500 evaluation targets: 0.980, 0.984).
+  EXPECT_LT(1 - beyond_2cm / n, 0.99);
+  EXPECT_GT(1 - beyond_2cm / n, 0.985);
 }
 
 }  // namespace
