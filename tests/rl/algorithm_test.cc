@@ -8,6 +8,7 @@
 #include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
+#include "temp_path.h"
 
 namespace reach::rl {
 namespace {
@@ -159,8 +160,7 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
     ToyArmConfig env_cfg;
     auto c = toyConfig(env_cfg);
     c.learning_starts = 100;
-    const std::string path =
-        (std::filesystem::temp_directory_path() / "reach_rl_ckpt.bin").string();
+    const std::string path = test::tempPath("ckpt.bin");
     auto env_a = makeEnv(env_cfg, 1, 5);
     auto a = makeAgent(algo, c);
     a->learn(*env_a, 300);
@@ -181,7 +181,7 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
 TEST(Checkpoint, WrongAlgorithmIsRejected) {
   ToyArmConfig env_cfg;
   auto c = toyConfig(env_cfg);
-  const std::string path = (std::filesystem::temp_directory_path() / "reach_rl_td3.bin").string();
+  const std::string path = test::tempPath("td3.bin");
   Td3(c).save(path);
   Sac sac(c);
   EXPECT_THROW(sac.load(path), std::runtime_error);

@@ -4,13 +4,12 @@
 
 #include "reach/rl/adam.h"
 #include "reach/rl/mlp.h"
+#include "temp_path.h"
 
 namespace reach::rl {
 namespace {
 
-std::string tempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("reach_rl_" + name)).string();
-}
+using test::tempPath;
 
 // f(x) = 0.5 * sum a_i (x_i - t_i)^2, ill-conditioned on purpose.
 struct Quadratic {
