@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <stdexcept>
 
 namespace reach::rl {
@@ -27,6 +26,7 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   }
   const int k = config_.neighbours, p = action_dim + 1;
   nearest_.resize(k);
+  heap_.reserve(k);
   design_.resize(k, p);
   targets_.resize(k, goal_dim);
   weights_.resize(k);
@@ -48,23 +48,35 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
 
 double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
   const int n = replay.size();
-  if (dist2_.size() < n) {
-    dist2_.resize(replay.capacity());
-    order_.resize(replay.capacity());
+  if (dist2_.size() < n) dist2_.resize(replay.capacity());
+  // Row by row: contiguous in the output, and no per-column reduction over a dynamic size.
+  dist2_.head(n).setZero();
+  for (int r = 0; r < action_dim_; ++r) {
+    dist2_.head(n).array() +=
+        (replay.action.row(r).head(n).transpose().cast<double>().array() - a[r]).square();
   }
-  dist2_.head(n) =
-      (replay.action.leftCols(n).cast<double>().colwise() - a).colwise().squaredNorm().transpose();
   if (replay.validCount() < n) {  // slots of episodes the ring overwrote in part
     for (int i = 0; i < n; ++i) {
       if (replay.episodeLength(i) == 0) dist2_[i] = std::numeric_limits<double>::infinity();
     }
   }
-  std::iota(order_.begin(), order_.begin() + n, 0);
+  // The k nearest in one pass: a max-heap of the best so far, whose top almost every slot
+  // fails to beat (a selection over all n indices cost most of a refinement).
   const int k = config_.neighbours;
-  std::nth_element(order_.begin(), order_.begin() + (k - 1), order_.begin() + n,
-                   [&](int i, int j) { return dist2_[i] < dist2_[j]; });
-  std::copy(order_.begin(), order_.begin() + k, nearest_.begin());
-  return dist2_[order_[k - 1]];
+  heap_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double d2 = dist2_[i];
+    if (static_cast<int>(heap_.size()) < k) {
+      heap_.emplace_back(d2, i);
+      std::push_heap(heap_.begin(), heap_.end());
+    } else if (d2 < heap_.front().first) {
+      std::pop_heap(heap_.begin(), heap_.end());
+      heap_.back() = {d2, i};
+      std::push_heap(heap_.begin(), heap_.end());
+    }
+  }
+  for (int r = 0; r < k; ++r) nearest_[r] = heap_[r].second;
+  return heap_.front().first;
 }
 
 void LocalRefiner::fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a, double radius2) {

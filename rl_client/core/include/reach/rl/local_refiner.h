@@ -21,6 +21,7 @@
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
 #include <Eigen/Cholesky>
+#include <utility>
 #include <vector>
 
 #include "reach/rl/replay_buffer.h"
@@ -76,7 +77,8 @@ class LocalRefiner {
   int action_dim_;
   RefineConfig config_;
   Eigen::VectorXd dist2_;
-  std::vector<int> order_, nearest_;
+  std::vector<int> nearest_;
+  std::vector<std::pair<double, int>> heap_;  // (squared distance, slot) while selecting
   Eigen::MatrixXd design_, targets_, normal_, rhs_, beta_, jacobian_, jjt_;
   Eigen::VectorXd offset_, weights_, a_, best_a_, g_, miss_, delta_, coeff_;
   Eigen::LDLT<Eigen::MatrixXd> normal_ldlt_, jjt_ldlt_;  // preallocated factorisations
