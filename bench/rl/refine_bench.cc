@@ -48,6 +48,7 @@ void BM_Refine(benchmark::State& state) {
     refiner.refine(replay, desired, action);
     benchmark::DoNotOptimize(action.data());
   }
+  state.counters["full_scans"] = static_cast<double>(refiner.fullScans()) / state.iterations();
 }
 
 BENCHMARK(BM_Refine)->ArgName("replay")->Arg(20000)->Unit(benchmark::kMicrosecond);

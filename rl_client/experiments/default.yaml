@@ -25,7 +25,7 @@
 # 0.0119/0.0136/0.0146 m (1 cm 0.49/0.55/0.43).
 # Refined exploration (avg d, seeds 1/2/3): fraction 0.5, noise 0.02 0.0058/0.0068/0.0053;
 # 0.005 0.0051/0.0057/0.0051; fraction 1 (noise 0.02) 0.0085/0.0085/0.0075; noise 0.01, 0.3
-# 0.0054/0.0073/0.0055; 0.7 0.0052/0.0062/0.0055. It costs ~3 % of the wall time (0.38 ms
+# 0.0054/0.0073/0.0055; 0.7 0.0052/0.0062/0.0055. It costs ~3 % of the wall time (0.3 ms
 # per refined action on the learner's thread; scripts/bench-train.sh: 55.0 vs 53.3 s).
 # Refinement settings (evaluation only, avg d, seeds 1/2/3): 1 step 0.0078/0.0095/0.0100,
 # 6 steps 0.0076/0.0098/0.0091, 32 neighbours 0.0075/0.0089/0.0091, 128 0.0079/0.0095/0.0093,

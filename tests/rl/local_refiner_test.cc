@@ -72,6 +72,42 @@ TEST(LocalRefiner, ReachesGoalsFarMorePreciselyThanTheActionItStartsFrom) {
   EXPECT_LT(after, before / 10);
 }
 
+// The later steps pick their neighbours from the first step's pool only while that provably
+// gives a full scan's neighbours: the refined actions must equal those of a refiner that scans
+// the whole replay at every step, with far fewer scans.
+TEST(LocalRefiner, PoolOfTheFirstScanGivesTheFullScansNeighbours) {
+  const ReplayBuffer rb = toyReplay(4000, 5);
+  // The default pool (4 x neighbours) and a tight one that steps often leave (2 x; with it, a
+  // pool used without the exactness check changes the actions).
+  for (int candidates : {4, 2}) {
+    RefineConfig pool = on(), every_step = on();
+    pool.candidates = candidates;
+    every_step.candidates = 0;
+    LocalRefiner pooled(2, 2, pool), scanning(2, 2, every_step);
+    Rng rng(6);
+    const int goals = 300;
+    for (int k = 0; k < goals; ++k) {
+      VecR exact(2), goal(2), a(2), b(2);
+      exact << static_cast<Real>(rng.uniform(-0.9, 0.9)), static_cast<Real>(rng.uniform(-0.9, 0.9));
+      goal = outcome(exact).cast<Real>();
+      a << exact[0] + static_cast<Real>(rng.uniform(-0.1, 0.1)),
+          exact[1] + static_cast<Real>(rng.uniform(-0.1, 0.1));
+      b = a;
+      pooled.refine(rb, goal, a);
+      scanning.refine(rb, goal, b);
+      ASSERT_NEAR(a[0], b[0], 1e-6) << "candidates " << candidates << ", goal " << k;
+      ASSERT_NEAR(a[1], b[1], 1e-6) << "candidates " << candidates << ", goal " << k;
+    }
+    std::printf("pool of %d x: %lld full scans for %d refinements (%lld scanning every step)\n",
+                candidates, static_cast<long long>(pooled.fullScans()), goals,
+                static_cast<long long>(scanning.fullScans()));
+    EXPECT_GE(scanning.fullScans(), 2 * goals);  // at least one step and its judging fit
+    if (candidates == 4) {
+      EXPECT_LT(pooled.fullScans(), scanning.fullScans() / 2);
+    }
+  }
+}
+
 TEST(LocalRefiner, UnreachableGoalKeepsTheActionInBounds) {
   const ReplayBuffer rb = toyReplay(4000, 3);
   LocalRefiner refiner(2, 2, on());
@@ -105,6 +141,9 @@ TEST(LocalRefiner, RejectsConfigurationsThatCannotFitAModel) {
   c.damping = 0;
   EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
   c.iterations = -1;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = on();
+  c.candidates = -1;
   EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
   c = on();
   c.explore_fraction = 1.5;

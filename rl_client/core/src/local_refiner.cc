@@ -25,8 +25,11 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
     throw std::invalid_argument("refine: ridge must be >= 0, damping and trust > 0");
   }
   const int k = config_.neighbours, p = action_dim + 1;
+  if (config_.candidates < 0) throw std::invalid_argument("refine: candidates must be >= 0");
   nearest_.resize(k);
-  heap_.reserve(k);
+  nearest_d2_.resize(k);
+  heap_.reserve(std::max(k, config_.candidates * k));
+  pool_.reserve(std::max(k, config_.candidates * k));
   design_.resize(k, p);
   targets_.resize(k, goal_dim);
   weights_.resize(k);
@@ -46,7 +49,36 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   jjt_ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(goal_dim);
 }
 
-double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
+namespace {
+
+// Keeps the k smallest (squared distance, slot) pairs offered: a max-heap of the best so far.
+// Once full, the caller skips every slot not below its top (almost all of them) without a
+// call; a selection over all n indices cost most of a refinement.
+class NearestK {
+ public:
+  NearestK(std::vector<std::pair<double, int>>& heap, int k) : heap_(heap), k_(k) { heap_.clear(); }
+  bool beats(double d2) const { return d2 < top_; }
+  void add(double d2, int slot) {
+    if (static_cast<int>(heap_.size()) < k_) {
+      heap_.emplace_back(d2, slot);
+      std::push_heap(heap_.begin(), heap_.end());
+    } else {
+      std::pop_heap(heap_.begin(), heap_.end());
+      heap_.back() = {d2, slot};
+      std::push_heap(heap_.begin(), heap_.end());
+    }
+    if (static_cast<int>(heap_.size()) == k_) top_ = heap_.front().first;
+  }
+
+ private:
+  std::vector<std::pair<double, int>>& heap_;
+  int k_;
+  double top_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+void LocalRefiner::scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
   const int n = replay.size();
   if (dist2_.size() < n) dist2_.resize(replay.capacity());
   // Row by row: contiguous in the output, and no per-column reduction over a dynamic size.
@@ -55,35 +87,50 @@ double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::Vec
     dist2_.head(n).array() +=
         (replay.action.row(r).head(n).transpose().cast<double>().array() - a[r]).square();
   }
-  if (replay.validCount() < n) {  // slots of episodes the ring overwrote in part
-    for (int i = 0; i < n; ++i) {
-      if (replay.episodeLength(i) == 0) dist2_[i] = std::numeric_limits<double>::infinity();
-    }
-  }
-  // The k nearest in one pass: a max-heap of the best so far, whose top almost every slot
-  // fails to beat (a selection over all n indices cost most of a refinement).
-  const int k = config_.neighbours;
-  heap_.clear();
+  const bool skip_invalid = replay.validCount() < n;  // episodes the ring overwrote in part
+  NearestK nearest(heap_, std::max(config_.neighbours, config_.candidates * config_.neighbours));
   for (int i = 0; i < n; ++i) {
     const double d2 = dist2_[i];
-    if (static_cast<int>(heap_.size()) < k) {
-      heap_.emplace_back(d2, i);
-      std::push_heap(heap_.begin(), heap_.end());
-    } else if (d2 < heap_.front().first) {
-      std::pop_heap(heap_.begin(), heap_.end());
-      heap_.back() = {d2, i};
-      std::push_heap(heap_.begin(), heap_.end());
-    }
+    if (nearest.beats(d2) && (!skip_invalid || replay.episodeLength(i) > 0)) nearest.add(d2, i);
   }
-  for (int r = 0; r < k; ++r) nearest_[r] = heap_[r].second;
+  pool_.resize(heap_.size());
+  for (std::size_t c = 0; c < heap_.size(); ++c) pool_[c] = heap_[c].second;
+  pool_centre_ = a;
+  pool_radius_ = std::sqrt(heap_.front().first);
+  ++full_scans_;
+}
+
+double LocalRefiner::selectFromPool(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
+  const int k = config_.neighbours;
+  NearestK nearest(heap_, k);
+  for (int slot : pool_) {
+    const double d2 = (replay.action.col(slot).cast<double>() - a).squaredNorm();
+    if (nearest.beats(d2)) nearest.add(d2, slot);
+  }
+  for (int r = 0; r < k; ++r) {
+    nearest_[r] = heap_[r].second;
+    nearest_d2_[r] = heap_[r].first;
+  }
   return heap_.front().first;
+}
+
+double LocalRefiner::findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a,
+                                    bool first) {
+  if (!first && config_.candidates > 0) {
+    const double radius2 = selectFromPool(replay, a);
+    // Exact: a slot outside the pool lies at least pool_radius_ from the pool's centre, so
+    // at least pool_radius_ - |a - centre| from a: no nearer than the k-th found.
+    if (std::sqrt(radius2) + (a - pool_centre_).norm() <= pool_radius_) return radius2;
+  }
+  scanAll(replay, a);
+  return selectFromPool(replay, a);
 }
 
 void LocalRefiner::fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a, double radius2) {
   for (int r = 0; r < config_.neighbours; ++r) {
     const int i = nearest_[r];
     // Tricube weights in distance: the nearest neighbours shape the local slope most.
-    const double u = std::sqrt(std::min(dist2_[i] / (radius2 * 1.0001), 1.0));
+    const double u = std::sqrt(std::min(nearest_d2_[r] / (radius2 * 1.0001), 1.0));
     weights_[r] = std::pow(1.0 - u * u * u, 3) + 1e-6;
     design_(r, 0) = 1.0;
     design_.row(r).tail(action_dim_) = (replay.action.col(i).cast<double>() - a).transpose();
@@ -118,7 +165,7 @@ void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& d
   double best_miss = std::numeric_limits<double>::infinity();
   // One fit more than steps: the last one only judges the last step.
   for (int it = 0; it <= config_.iterations; ++it) {
-    const double radius2 = findNeighbours(replay, a_);
+    const double radius2 = findNeighbours(replay, a_, it == 0);
     fitModel(replay, a_, radius2);
     const double miss = (g_ - offset_).norm();
     if (!(miss < best_miss)) break;

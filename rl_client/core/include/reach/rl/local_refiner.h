@@ -21,6 +21,7 @@
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
 #include <Eigen/Cholesky>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -43,6 +44,10 @@ struct RefineConfig {
   // A step is at most this multiple of the farthest neighbour's distance: the affine model
   // holds only where its data is.
   double trust = 0.3;
+  // The first step's scan of the whole replay keeps this many x neighbours as a pool; later
+  // steps pick from the pool while that provably gives the same neighbours as a full scan
+  // (and scan again when not). 0: scan the whole replay at every step.
+  int candidates = 4;
   // Refined exploration (training): this share of the exploration actions is the refined
   // deterministic action plus Gaussian noise of std explore_noise (action units), so that the
   // replay gathers outcomes near the solutions, where the local models need them; 0: off.
@@ -64,11 +69,18 @@ class LocalRefiner {
   bool active(const ReplayBuffer& replay) const {
     return config_.enabled() && replay.validCount() >= 4 * config_.neighbours;
   }
+  // Scans of the whole replay so far (one per refinement when the pool serves every step).
+  std::int64_t fullScans() const { return full_scans_; }
 
  private:
-  // Fills nearest_ with the indices of the config's neighbours nearest to a; returns the
-  // squared distance of the farthest.
-  double findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a);
+  // Fills nearest_ (slots) and nearest_d2_ with the config's neighbours nearest to a, exactly
+  // as a scan of the whole replay would; returns the squared distance of the farthest. first:
+  // a new refinement, whose pool is stale.
+  double findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a, bool first);
+  // The pool: the candidates x neighbours valid slots nearest to a, from a scan of them all.
+  void scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a);
+  // The neighbours nearest to a within the pool; the squared distance of the farthest.
+  double selectFromPool(const ReplayBuffer& replay, const Eigen::VectorXd& a);
   // The affine model's offset c (goal) and Jacobian J (goal x action) around a.
   void fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a, double radius2);
   // The damped least-squares step toward g on the current model, at most `limit` long.
@@ -76,9 +88,13 @@ class LocalRefiner {
 
   int action_dim_;
   RefineConfig config_;
-  Eigen::VectorXd dist2_;
-  std::vector<int> nearest_;
+  Eigen::VectorXd dist2_;  // squared distances of every slot from the pool's centre
+  std::vector<int> nearest_, pool_;
+  std::vector<double> nearest_d2_;
   std::vector<std::pair<double, int>> heap_;  // (squared distance, slot) while selecting
+  Eigen::VectorXd pool_centre_;
+  double pool_radius_ = 0;  // distance of the pool's farthest slot from its centre
+  std::int64_t full_scans_ = 0;
   Eigen::MatrixXd design_, targets_, normal_, rhs_, beta_, jacobian_, jjt_;
   Eigen::VectorXd offset_, weights_, a_, best_a_, g_, miss_, delta_, coeff_;
   Eigen::LDLT<Eigen::MatrixXd> normal_ldlt_, jjt_ldlt_;  // preallocated factorisations
