@@ -1,5 +1,5 @@
 // Server-wide behaviour: session limit, idle expiry, configuration, refusing remote
-// listening, and a clean exit on SIGTERM/SIGINT.
+// listening and taken ports, and a clean exit on SIGTERM/SIGINT.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "reach/common/child_process.h"
 #include "server_process.h"
 #include "test_client.h"
 
@@ -71,6 +72,26 @@ TEST(ServerLifecycleTest, RefusesNonLoopbackWithoutAllowRemote) {
   EXPECT_NE(ServerProcess::runToExit({"--listen", "not-an-address"}), 0);
   ServerProcess remote({"--allow-remote"});  // 127.0.0.1 with the flag is of course fine
   EXPECT_TRUE(remote.running());
+}
+
+// gRPC sets SO_REUSEPORT unless told not to: a second server on a taken port then started
+// without a word and the kernel spread new connections, and so sessions, over both; two servers
+// picking port 0 at once could even end up on one port (grpc/grpc#10755). A taken port must be
+// refused, saying so, and the first server must go on.
+TEST(ServerLifecycleTest, RefusesAPortAnotherServerListensOn) {
+  ServerProcess first;
+  ChildProcess::Options options;
+  options.capture_stderr = true;
+  auto second = ChildProcess::start(defaultServerBinary(), {"--listen", first.address()}, options);
+  const auto status = second->wait(std::chrono::seconds(30));
+  ASSERT_TRUE(status.has_value()) << "a second server runs on " << first.address();
+  EXPECT_NE(*status, 0);
+  std::string output;
+  for (const auto& line : second->output()) output += line + "\n";
+  EXPECT_NE(output.find("address in use"), std::string::npos) << output;
+  ASSERT_TRUE(first.running());
+  Client client(first.address());
+  client.reset(client.create(1));
 }
 
 TEST(ServerLifecycleTest, RefusesBadOptions) {

@@ -184,6 +184,10 @@ std::unique_ptr<Server> Server::start(const ServerOptions& options) {
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(options.listen, credentials(options), &port);
+  // gRPC sets SO_REUSEPORT by default: a second server on a taken port would start without a
+  // word and share the port, the kernel spreading connections (and sessions) over both, and
+  // two servers picking port 0 at once could land on one port (grpc/grpc#10755).
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   if (!options.token.empty()) {
     impl->guard = std::make_unique<TokenGuard>(*impl->service, options.token);
     builder.RegisterService(impl->guard.get());
