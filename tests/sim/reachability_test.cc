@@ -92,45 +92,53 @@ TEST(Reachability, InverseKinematicsSolutionsLandWithinMillimetresOnThePhysicalS
 }
 
 // The paper's TD3 A1 rows reach 0.975-0.985 at 15 cm. With joints 4-6 at 0, A1 poses (a grid
-// over joints 1-3, 2.4 degree steps) come within 15 cm of ~99 % of spawned targets, but only
-// of ~96-97 % while every link frame stays above the table top: the targets near the base
-// need the arm through the table. Our A1 agents reach 95.5-97.1 %, at this ceiling. On 2000
-// targets: 0.985 ignoring the table (the paper's best A1 row, 0.985), 0.978 with link frames
-// down to the original's collision line (z 1.03, 3 cm into the top), 0.962 above the top.
+// over joints 1-3, 2.4 degree steps) come within 15 cm of 98.5 % of spawned targets if the arm
+// may pass through the table (the paper's best A1 row: 0.985), of 97.8 % if its link frames
+// may sink to the original's collision line (z 1.03, 3 cm into the top), and of 96.2 % while
+// they stay above the top: the targets near the base need the arm through the table. Our A1
+// agents reach 96.1-97.1 % of the evaluation targets, at this ceiling.
 TEST(Reachability, JointsOneToThreeCannotReachEveryTargetAboveTheTable) {
   constexpr int kSteps = 75;
-  std::vector<Eigen::Vector3d> any, clear;
+  constexpr double kOriginalCollisionLine = 1.03;
+  std::vector<Eigen::Vector3d> any, above_line, clear;
   for (int a = 0; a < kSteps; ++a) {
     for (int b = 0; b < kSteps; ++b) {
       for (int c = 0; c < kSteps; ++c) {
         const double t = 1.0 / (kSteps - 1);
         const Joints q = {-kPi / 2 + kPi * a * t, -kPi / 2 * (1 - b * t), kPi * c * t, 0, 0, 0};
         const FkResult fk = hollieFk(q);
+        const double lowest = lowestPoint(fk);
         any.push_back(fk.tool.translation());
-        if (lowestPoint(fk) > kTableTop) clear.push_back(fk.tool.translation());
+        if (lowest > kOriginalCollisionLine) above_line.push_back(fk.tool.translation());
+        if (lowest > kTableTop) clear.push_back(fk.tool.translation());
       }
     }
   }
-  auto nearest = [](const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& target) {
-    double best = 1e9;
-    for (const auto& p : points) best = std::min(best, (p - target).squaredNorm());
-    return std::sqrt(best);
+  auto within = [](const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& target,
+                   double radius) {
+    for (const auto& p : points) {
+      if ((p - target).squaredNorm() < radius * radius) return true;
+    }
+    return false;
   };
   auto world = makeWorld(1);
-  constexpr int kTargets = 400;
-  int any_15 = 0, clear_15 = 0, clear_20 = 0;
+  constexpr int kTargets = 2000;
+  int any_15 = 0, line_15 = 0, clear_15 = 0, clear_20 = 0;
   for (int e = 0; e < kTargets; ++e) {
     ResetSpec spec;
     spec.seed = 5000 + e;
     const Eigen::Vector3d target = world->reset(spec).target;
-    any_15 += nearest(any, target) < 0.15;
-    const double d = nearest(clear, target);
-    clear_15 += d < 0.15;
-    clear_20 += d < 0.20;
+    any_15 += within(any, target, 0.15);
+    line_15 += within(above_line, target, 0.15);
+    clear_15 += within(clear, target, 0.15);
+    clear_20 += within(clear, target, 0.20);
   }
   const double n = kTargets;
-  std::printf("A1 within 15 cm: %.3f ignoring the table, %.3f above it (20 cm: %.3f)\n", any_15 / n,
-              clear_15 / n, clear_20 / n);
+  std::printf(
+      "A1 within 15 cm: %.3f through the table, %.3f down to z 1.03, %.3f above the top "
+      "(20 cm: %.3f)\n",
+      any_15 / n, line_15 / n, clear_15 / n, clear_20 / n);
+  // Measured: 0.985, 0.978, 0.962 (20 cm: 0.996).
   EXPECT_GE(any_15 / n, 0.98);
   EXPECT_LT(clear_15 / n, 0.975) << "the paper's 15 cm rates would then be reachable here";
   EXPECT_GE(clear_20 / n, 0.99);
