@@ -14,12 +14,10 @@ namespace {
 
 constexpr int kObs = 12, kGoal = 3, kAct = 6;
 
-VecR outcome(const VecR& a) {
-  VecR g(kGoal);
+void outcome(const VecR& a, VecR& g) {
   g(0) = std::sin(a(0)) * (0.5f + 0.3f * std::cos(a(1) + a(2)));
   g(1) = std::cos(a(0)) * (0.5f + 0.3f * std::cos(a(1) + a(2)));
   g(2) = 0.3f * std::sin(a(1)) + 0.1f * a(3) * a(4) + 0.05f * a(5);
-  return g;
 }
 
 void BM_Refine(benchmark::State& state) {
@@ -28,23 +26,23 @@ void BM_Refine(benchmark::State& state) {
   EpisodeBuffer ep({kObs, kGoal, kAct}, 1);
   Rng rng(1);
   const VecR zeros = VecR::Zero(kObs), goal0 = VecR::Zero(kGoal);
+  VecR a(kAct);
+  VecR achieved(kGoal), action(kAct), desired(kGoal);
   for (int e = 0; e < size; ++e) {
-    VecR a(kAct);
     for (int i = 0; i < kAct; ++i) a(i) = static_cast<Real>(rng.uniform(-1, 1));
+    outcome(a, achieved);
     ep.clear();
-    ep.append(zeros, goal0, goal0, a, 0.0f, zeros, outcome(a), true, false);
+    ep.append(zeros, goal0, goal0, a, 0.0f, zeros, achieved, true, false);
     replay.addEpisode(ep);
   }
   RefineConfig config;
   config.iterations = 3;
   LocalRefiner refiner(kAct, kGoal, config);
-  MatR action(kAct, 1), desired(kGoal, 1);
   int k = 0;
-  for (auto _ : state) {
-    VecR a(kAct);
+  for (auto _ : state) {  // no allocation: only the refinement is timed
     for (int i = 0; i < kAct; ++i) a(i) = static_cast<Real>(rng.uniform(-0.9, 0.9));
-    desired.col(0) = outcome(a);
-    action.col(0) = (a.array() + 0.05f * static_cast<Real>((k++ % 3) - 1)).cwiseMin(1).cwiseMax(-1);
+    outcome(a, desired);
+    action = (a.array() + 0.05f * static_cast<Real>((k++ % 3) - 1)).cwiseMin(1).cwiseMax(-1);
     refiner.refine(replay, desired, action);
     benchmark::DoNotOptimize(action.data());
   }

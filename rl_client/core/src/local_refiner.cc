@@ -28,8 +28,8 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   if (config_.candidates < 0) throw std::invalid_argument("refine: candidates must be >= 0");
   nearest_.resize(k);
   nearest_d2_.resize(k);
-  heap_.reserve(std::max(k, config_.candidates * k));
-  pool_.reserve(std::max(k, config_.candidates * k));
+  heap_.reserve(poolSize());
+  pool_.reserve(poolSize());
   design_.resize(k, p);
   targets_.resize(k, goal_dim);
   weights_.resize(k);
@@ -88,7 +88,7 @@ void LocalRefiner::scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a)
         (replay.action.row(r).head(n).transpose().cast<double>().array() - a[r]).square();
   }
   const bool skip_invalid = replay.validCount() < n;  // episodes the ring overwrote in part
-  NearestK nearest(heap_, std::max(config_.neighbours, config_.candidates * config_.neighbours));
+  NearestK nearest(heap_, poolSize());
   for (int i = 0; i < n; ++i) {
     const double d2 = dist2_[i];
     if (nearest.beats(d2) && (!skip_invalid || replay.episodeLength(i) > 0)) nearest.add(d2, i);

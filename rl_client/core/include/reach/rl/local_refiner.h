@@ -21,6 +21,7 @@
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -77,7 +78,10 @@ class LocalRefiner {
   // as a scan of the whole replay would; returns the squared distance of the farthest. first:
   // a new refinement, whose pool is stale.
   double findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a, bool first);
-  // The pool: the candidates x neighbours valid slots nearest to a, from a scan of them all.
+  int poolSize() const {
+    return std::max(config_.neighbours, config_.candidates * config_.neighbours);
+  }
+  // The pool: the poolSize() valid slots nearest to a, from a scan of them all.
   void scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a);
   // The neighbours nearest to a within the pool; the squared distance of the farthest.
   double selectFromPool(const ReplayBuffer& replay, const Eigen::VectorXd& a);
