@@ -16,6 +16,7 @@ add_executable(service_test
   server_lifecycle_test.cc
   session_manager_test.cc
   spec_session_test.cc
+  target_views_test.cc
   test_client.cc)
 # session_manager_test is white-box: it reaches the service's private headers.
 target_include_directories(service_test PRIVATE ${REACH_SOURCE_ROOT}/sim_server/service/src)

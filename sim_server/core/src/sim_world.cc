@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "bullet_shapes.h"
 #include "joint_servo.h"
@@ -253,8 +254,8 @@ struct SimWorld::Impl {
                               : Eigen::Vector3d(ghost_pose.translation());
   }
 
-  void placeCylinder(const Eigen::Vector3d& centre) {
-    ghost_pose = translation(centre);
+  void placeCylinder(const Eigen::Isometry3d& pose) {
+    ghost_pose = pose;
     if (!cylinder) return;
     cylinder->setWorldTransform(toBt(ghost_pose));
     cylinder->setInterpolationWorldTransform(cylinder->getWorldTransform());
@@ -265,26 +266,41 @@ struct SimWorld::Impl {
     cylinder->clearForces();
   }
 
-  Eigen::Vector3d chooseTarget(const ResetSpec& spec) {
+  // The cylinder's pose for a reset: its centre on the table (drawn unless explicit) and,
+  // lying on its side, a drawn yaw. Throws before anything is touched.
+  Eigen::Isometry3d chooseTarget(const ResetSpec& spec) {
     const TargetMode mode =
         spec.mode == TargetMode::kDefault ? options.default_target_mode : spec.mode;
-    if (mode != TargetMode::kExplicit && spec.seed) {
-      Rng seeded = Rng::derived(*spec.seed, kResetSeedStream);
-      return drawTarget(mode, *scene, seeded);
+    std::optional<Rng> seeded;
+    if (mode != TargetMode::kExplicit && spec.seed)
+      seeded = Rng::derived(*spec.seed, kResetSeedStream);
+    Rng& draw = seeded ? *seeded : rng;
+    Eigen::Vector3d centre;
+    if (mode != TargetMode::kExplicit) {
+      centre = drawTarget(mode, *scene, draw);
+    } else {
+      if (!spec.target) invalid("explicit target mode needs a target");
+      const Eigen::Vector3d& t = *spec.target;
+      if (!std::isfinite(t.x()) || !std::isfinite(t.y()))
+        invalid("explicit target x and y must be finite");
+      if (!targetArea(*scene).contains(t.x(), t.y()))
+        invalid("explicit target (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
+                ") is not on the table top");
+      centre = {t.x(), t.y(), scene->table.surfaceZ() + 0.5 * scene->cylinder.length};
     }
-    if (mode != TargetMode::kExplicit) return drawTarget(mode, *scene, rng);
-    if (!spec.target) invalid("explicit target mode needs a target");
-    const Eigen::Vector3d& t = *spec.target;
-    if (!std::isfinite(t.x()) || !std::isfinite(t.y()))
-      invalid("explicit target x and y must be finite");
-    if (!targetArea(*scene).contains(t.x(), t.y()))
-      invalid("explicit target (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
-              ") is not on the table top");
-    return {t.x(), t.y(), scene->table.surfaceZ() + 0.5 * scene->cylinder.length};
+    Eigen::Isometry3d pose = translation(centre);
+    if (spec.placement == CylinderPlacement::kOnSide) {
+      const double yaw = draw.uniform(-std::numbers::pi, std::numbers::pi);
+      pose.translation().z() = scene->table.surfaceZ() + scene->cylinder.radius;
+      pose.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitX()))
+                          .toRotationMatrix();
+    }
+    return pose;
   }
 
   void reset(const ResetSpec& spec) {
-    const Eigen::Vector3d new_target = chooseTarget(spec);  // may throw: nothing touched yet
+    const Eigen::Isometry3d new_pose = chooseTarget(spec);  // may throw: nothing touched yet
     for (int i = 0; i < model->dof(); ++i) {
       arm->setJointPos(i, 0.0);
       arm->setJointVel(i, 0.0);
@@ -295,13 +311,14 @@ struct SimWorld::Impl {
     arm->clearVelocities();
     arm->clearConstraintForces();
     syncArmTransforms();
-    target = new_target;
-    placeCylinder(target);
+    target = new_pose.translation();
+    placeCylinder(new_pose);
     // Cached contact points carry warm-start impulses from the previous episode.
     for (int i = 0; i < dispatcher.getNumManifolds(); ++i)
       dispatcher.getManifoldByIndexInternal(i)->clearManifold();
     solver.reset();
     contacts = Contacts{};
+    contacts.cylinder_toppled = spec.placement == CylinderPlacement::kOnSide;
     episode_step = 0;
     sim_time = 0.0;
     has_reset = true;
@@ -437,9 +454,9 @@ StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
 
 Observation SimWorld::observe() const { return impl_->observe(); }
 
-void SimWorld::visualShapes(std::vector<PosedShape>& out) const {
+void SimWorld::visualShapes(std::vector<PosedShape>& out, bool with_target) const {
   const Impl& w = *impl_;
-  std::size_t count = 2;  // table, cylinder
+  std::size_t count = with_target ? 2 : 1;  // table, cylinder
   for (const auto& l : w.model->links) count += l.visuals.size();
   out.resize(count);
   std::size_t k = 0;
@@ -456,6 +473,7 @@ void SimWorld::visualShapes(std::vector<PosedShape>& out) const {
   out[k].shape.size = t.size;
   out[k].shape.rgba = t.rgba;
   out[k++].pose = translation(t.centre);
+  if (!with_target) return;
   const CylinderConfig& c = w.scene->cylinder;
   out[k].shape = Shape{};
   out[k].shape.type = Shape::Type::kCylinder;

@@ -50,15 +50,19 @@ render::Renderer* CameraRenderer::renderer(std::string* why) {
   return renderer_.get();
 }
 
+grpc::Status CameraRenderer::available() {
+  std::string why;
+  if (renderer(&why)) return grpc::Status::OK;
+  return {grpc::StatusCode::FAILED_PRECONDITION,
+          "this server cannot render camera images (no offscreen OpenGL): " + why};
+}
+
 grpc::Status CameraRenderer::render(std::span<const sim::PosedShape> shapes,
                                     const CameraParams& params, const v1::CameraRequest& request,
                                     v1::CameraResponse* response) {
   std::string why;
   render::Renderer* r = renderer(&why);
-  if (!r) {
-    return {grpc::StatusCode::FAILED_PRECONDITION,
-            "this server cannot render camera images (no offscreen OpenGL): " + why};
-  }
+  if (!r) return available();
   const render::Image image = r->render(shapes, params, request.depth());
   response->set_width(static_cast<unsigned>(image.width));
   response->set_height(static_cast<unsigned>(image.height));

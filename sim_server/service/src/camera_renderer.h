@@ -26,6 +26,9 @@ class CameraRenderer {
 
   grpc::Status render(std::span<const sim::PosedShape> shapes, const CameraParams& params,
                       const v1::CameraRequest& request, v1::CameraResponse* response);
+  // OK, or FAILED_PRECONDITION saying why this machine cannot render (checked before a
+  // batch runs, so that a batch with frames fails before any item changes a session).
+  grpc::Status available();
 
  private:
   // nullptr (and *why set) when no renderer can be made on this machine.

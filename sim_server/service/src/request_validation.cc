@@ -72,6 +72,21 @@ grpc::Status parseTargetMode(int value, const Name& name, sim::TargetMode* out) 
   }
 }
 
+grpc::Status parsePlacement(int value, const Name& name, sim::CylinderPlacement* out) {
+  switch (value) {
+    case v1::CYLINDER_PLACEMENT_UPRIGHT:
+      *out = sim::CylinderPlacement::kUpright;
+      return grpc::Status::OK;
+    case v1::CYLINDER_PLACEMENT_ON_SIDE:
+      *out = sim::CylinderPlacement::kOnSide;
+      return grpc::Status::OK;
+    default:
+      return invalidArgument(
+          name.str() + " has the unknown value " + std::to_string(value) +
+          "; use CYLINDER_PLACEMENT_UPRIGHT (0) or CYLINDER_PLACEMENT_ON_SIDE (1)");
+  }
+}
+
 grpc::Status checkRate(double rate, const sim::PhysicsConfig& p) {
   if (auto st = checkFinite(rate, {"", "options.physics_rate_hz"}); !st.ok()) return st;
   if (rate != 0.0 && (rate < p.min_rate_hz || rate > p.max_rate_hz)) {
@@ -141,6 +156,27 @@ grpc::Status checkPose(const v1::CameraRequest& in, CameraParams* out) {
   return grpc::Status::OK;
 }
 
+grpc::Status checkCamera(const v1::CameraRequest& in, const sim::SceneConfig& scene,
+                         CameraParams* out) {
+  *out = scene.camera;
+  if (auto st = checkImageSize(in.width(), in.height(), scene, out); !st.ok()) return st;
+  if (auto st = checkFinite(in.fov_y_rad(), {"", "fov_y_rad"}); !st.ok()) return st;
+  if (in.fov_y_rad() != 0.0) {
+    if (in.fov_y_rad() < kMinFov || in.fov_y_rad() > kMaxFov) {
+      return invalidArgument("fov_y_rad is " + num(in.fov_y_rad()) + "; use 0 (default " +
+                             num(scene.camera.fov_y) + ") or a value in [" + num(kMinFov) + ", " +
+                             num(kMaxFov) + "] rad");
+    }
+    out->fov_y = in.fov_y_rad();
+  }
+  if (auto st = checkPose(in, out); !st.ok()) return st;
+  if (in.encoding() != v1::IMAGE_ENCODING_RAW_RGB8 && in.encoding() != v1::IMAGE_ENCODING_PNG) {
+    return invalidArgument("encoding has the unknown value " + std::to_string(in.encoding()) +
+                           "; use IMAGE_ENCODING_RAW_RGB8 (0) or IMAGE_ENCODING_PNG (1)");
+  }
+  return grpc::Status::OK;
+}
+
 }  // namespace
 
 grpc::Status invalidArgument(const std::string& message) {
@@ -184,6 +220,9 @@ grpc::Status validateReset(const v1::ResetRequest& in, const sim::SceneConfig& s
   if (auto st = checkVec3(in.target(), target_name); !st.ok()) return st;
   sim::TargetMode mode{};
   if (auto st = parseTargetMode(in.target_mode(), {field, "target_mode"}, &mode); !st.ok()) {
+    return st;
+  }
+  if (auto st = parsePlacement(in.placement(), {field, "placement"}, &out->placement); !st.ok()) {
     return st;
   }
   out->mode = mode;
@@ -234,24 +273,10 @@ grpc::Status validateExecute(const v1::ExecuteRequest& in, const sim::RobotModel
 }
 
 grpc::Status validateCamera(const v1::CameraRequest& in, const sim::SceneConfig& scene,
-                            CameraParams* out) {
-  *out = scene.camera;
-  if (auto st = checkImageSize(in.width(), in.height(), scene, out); !st.ok()) return st;
-  if (auto st = checkFinite(in.fov_y_rad(), {"", "fov_y_rad"}); !st.ok()) return st;
-  if (in.fov_y_rad() != 0.0) {
-    if (in.fov_y_rad() < kMinFov || in.fov_y_rad() > kMaxFov) {
-      return invalidArgument("fov_y_rad is " + num(in.fov_y_rad()) + "; use 0 (default " +
-                             num(scene.camera.fov_y) + ") or a value in [" + num(kMinFov) + ", " +
-                             num(kMaxFov) + "] rad");
-    }
-    out->fov_y = in.fov_y_rad();
-  }
-  if (auto st = checkPose(in, out); !st.ok()) return st;
-  if (in.encoding() != v1::IMAGE_ENCODING_RAW_RGB8 && in.encoding() != v1::IMAGE_ENCODING_PNG) {
-    return invalidArgument("encoding has the unknown value " + std::to_string(in.encoding()) +
-                           "; use IMAGE_ENCODING_RAW_RGB8 (0) or IMAGE_ENCODING_PNG (1)");
-  }
-  return grpc::Status::OK;
+                            std::string_view field, CameraParams* out) {
+  grpc::Status st = checkCamera(in, scene, out);
+  if (st.ok() || field.empty()) return st;
+  return invalidArgument(std::string(field) + ": " + st.error_message());
 }
 
 }  // namespace reach::service

@@ -25,7 +25,8 @@ grpc::Status validateReset(const v1::ResetRequest& in, const sim::SceneConfig& s
 // Checks the targets; the caller passes in.joint_targets() on to the world.
 grpc::Status validateExecute(const v1::ExecuteRequest& in, const sim::RobotModel& model,
                              std::string_view field, sim::TargetKind* kind);
+// field names the request inside a batch ("items[3].camera"); empty for Camera itself.
 grpc::Status validateCamera(const v1::CameraRequest& in, const sim::SceneConfig& scene,
-                            CameraParams* out);
+                            std::string_view field, CameraParams* out);
 
 }  // namespace reach::service

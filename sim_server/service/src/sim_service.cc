@@ -67,6 +67,7 @@ struct BatchWork {
   sim::ResetSpec reset;
   sim::ResetSpec reset_after;
   sim::TargetKind kind = sim::TargetKind::kAbsolute;
+  CameraParams camera;
   grpc::Status status;
 };
 
@@ -106,6 +107,13 @@ struct SimService::Impl {
   grpc::Status validateItem(const v1::BatchItem& item, int i, std::string& field, BatchWork& w);
   grpc::Status validateBatch(const v1::BatchStepRequest& req, std::vector<BatchWork>& work);
   void runItem(const v1::BatchItem& item, BatchWork& w, v1::BatchItemResult* result);
+  // The caller holds session.mu.
+  grpc::Status render(Session& session, const CameraParams& params, const v1::CameraRequest& req,
+                      v1::CameraResponse* resp) {
+    session.shapes.clear();
+    session.world->visualShapes(session.shapes, !req.hide_target());
+    return camera.render(session.shapes, params, req, resp);
+  }
 
   std::shared_ptr<const sim::RobotModel> model;
   std::shared_ptr<const sim::SceneConfig> scene;
@@ -219,13 +227,11 @@ grpc::Status SimService::Camera(grpc::ServerContext*, const v1::CameraRequest* r
                                 v1::CameraResponse* resp) {
   return guarded("Camera", [&]() -> grpc::Status {
     CameraParams params;
-    if (auto st = validateCamera(*req, *impl_->scene, &params); !st.ok()) return st;
+    if (auto st = validateCamera(*req, *impl_->scene, "", &params); !st.ok()) return st;
     std::shared_ptr<Session> session;
     if (auto st = impl_->lookup(req->session_id(), "", &session); !st.ok()) return st;
     std::lock_guard lock(session->mu);
-    session->shapes.clear();
-    session->world->visualShapes(session->shapes);
-    return impl_->camera.render(session->shapes, params, *req, resp);
+    return impl_->render(*session, params, *req, resp);
   });
 }
 
@@ -240,8 +246,8 @@ grpc::Status SimService::Impl::validateItem(const v1::BatchItem& item, int i, st
     return invalidArgument(itemField(i) +
                            ".reset_after needs execute; to only reset, set reset instead");
   }
-  if (!item.reset() && !item.execute()) {
-    return invalidArgument(itemField(i) + " does nothing; set reset and/or execute");
+  if (!item.reset() && !item.execute() && !item.has_camera()) {
+    return invalidArgument(itemField(i) + " does nothing; set reset, execute and/or camera");
   }
   if (item.reset_after() && item.reset()) {
     return invalidArgument(itemField(i) +
@@ -258,6 +264,11 @@ grpc::Status SimService::Impl::validateItem(const v1::BatchItem& item, int i, st
     if (auto st = validateReset(item.reset_after_request(), *scene, prefix("reset_after_request"),
                                 &w.reset_after);
         !st.ok()) {
+      return st;
+    }
+  }
+  if (item.has_camera()) {
+    if (auto st = validateCamera(item.camera(), *scene, prefix("camera"), &w.camera); !st.ok()) {
       return st;
     }
   }
@@ -290,6 +301,22 @@ grpc::Status SimService::Impl::validateBatch(const v1::BatchStepRequest& req,
       }
     }
   }
+  std::size_t frame_bytes = 0;
+  for (int i = 0; i < n; ++i) {
+    if (req.items(i).has_camera()) {
+      frame_bytes += rpc::responseBytesForFrame(static_cast<std::size_t>(work[i].camera.width),
+                                                static_cast<std::size_t>(work[i].camera.height));
+    }
+  }
+  if (frame_bytes > 0) {
+    if (auto st = camera.available(); !st.ok()) return st;
+  }
+  if (frame_bytes > rpc::kMaxResponseBytes) {
+    return invalidArgument("the batch's camera frames need up to " + std::to_string(frame_bytes) +
+                           " bytes, more than one reply may carry (" +
+                           std::to_string(rpc::kMaxResponseBytes) +
+                           "); ask for smaller frames or split the batch");
+  }
   for (int i = 0; i < n; ++i) {
     if (auto st = lookup(req.items(i).session_id(), itemField(i), &work[i].session); !st.ok()) {
       return st;
@@ -312,6 +339,8 @@ void SimService::Impl::runItem(const v1::BatchItem& item, BatchWork& w,
       toProto(world.reset(w.reset_after), result->mutable_reset_observation());
     }
     w.session->touch();
+    if (item.has_camera())
+      return render(*w.session, w.camera, item.camera(), result->mutable_camera());
     return grpc::Status::OK;
   });
 }

@@ -18,6 +18,9 @@ namespace reach::sim {
 
 enum class TargetMode { kDefault, kWholeTable, kHalfTable, kFixed, kExplicit };
 enum class TargetKind { kAbsolute, kDelta };
+// How the target cylinder stands at reset: on its base, or lying on its side (axis
+// horizontal, centre one radius above the table, a yaw drawn with the target).
+enum class CylinderPlacement { kUpright, kOnSide };
 
 struct SessionOptions {
   double physics_rate_hz = 0.0;  // 0: scene default
@@ -60,6 +63,9 @@ struct ResetSpec {
   // Set: a drawn target comes from Rng::derived(*seed, kResetSeedStream) and the session's
   // own stream is left untouched, so the target depends on the seed alone.
   std::optional<std::uint64_t> seed = std::nullopt;
+  // kOnSide draws the yaw from the same stream as the target (the reset seed's when set); an
+  // upright cylinder draws nothing, so upright episodes keep their streams.
+  CylinderPlacement placement = CylinderPlacement::kUpright;
 };
 
 // The stream of Rng::derived that a seeded reset draws its target from.
@@ -82,8 +88,9 @@ class SimWorld {
   // non-finite value. Out-of-limit targets are clamped and reported.
   StepResult execute(std::span<const double> targets, TargetKind kind);
   Observation observe() const;
-  // Every visual (arm links, table, cylinder) at its current world pose.
-  void visualShapes(std::vector<PosedShape>& out) const;
+  // Every visual (arm links, table and, unless with_target is false, the target cylinder) at
+  // its current world pose.
+  void visualShapes(std::vector<PosedShape>& out, bool with_target = true) const;
 
   bool hasReset() const;
   const SessionOptions& options() const;  // with defaults resolved
