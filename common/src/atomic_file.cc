@@ -29,7 +29,8 @@ void writeAll(int fd, std::string_view data, const std::filesystem::path& p) {
 
 }  // namespace
 
-void writeFileAtomically(const std::filesystem::path& path, std::string_view contents) {
+void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
+                         bool durable) {
   static std::atomic<unsigned> counter{0};
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   std::filesystem::create_directories(dir);
@@ -41,7 +42,7 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
   if (fd < 0) fail("cannot create", tmp);
   try {
     writeAll(fd, contents, tmp);
-    if (::fsync(fd) != 0) fail("cannot sync", tmp);
+    if (durable && ::fsync(fd) != 0) fail("cannot sync", tmp);
   } catch (...) {
     ::close(fd);
     ::unlink(tmp.c_str());
@@ -57,6 +58,7 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
     errno = saved;
     fail("cannot rename onto", path);
   }
+  if (!durable) return;
   // Make the rename itself durable.
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {

@@ -20,4 +20,4 @@ add_library(reach_render STATIC
 target_include_directories(reach_render PUBLIC include PRIVATE src)
 target_link_libraries(reach_render
   PUBLIC reach_common reach_geometry
-  PRIVATE OpenGL::EGL OpenGL::OpenGL Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE OpenGL::EGL OpenGL::OpenGL Threads::Threads)

@@ -96,6 +96,9 @@ TEST_F(TargetViewsTest, OnSideCylinderLiesOneRadiusAboveTheTableWithASeededYaw) 
   EXPECT_NEAR(lying.target().z(), spec.table().surface_z() + spec.table().cylinder_radius(), 1e-12);
   EXPECT_TRUE(lying.contacts().cylinder_toppled());
   EXPECT_FALSE(upright.contacts().cylinder_toppled());
+  EXPECT_NEAR(upright.cylinder_axis().z(), 1.0, 1e-12);
+  EXPECT_NEAR(lying.cylinder_axis().z(), 0.0, 1e-12);
+  EXPECT_NEAR(std::hypot(lying.cylinder_axis().x(), lying.cylinder_axis().y()), 1.0, 1e-12);
 
   v1::CameraRequest req;
   req.set_session_id(id);

@@ -389,7 +389,9 @@ struct SimWorld::Impl {
   Observation observe() const {
     Observation o;
     o.end_effector = toolPoint();
-    o.cylinder = cylinderPose().translation();
+    const Eigen::Isometry3d cylinder_pose = cylinderPose();
+    o.cylinder = cylinder_pose.translation();
+    o.cylinder_axis = cylinder_pose.linear().col(2);
     // A pushed physical cylinder moves the goal with it, so distance == |ee - target| holds.
     o.target = cylinder ? o.cylinder : target;
     o.q.resize(model->dof());

@@ -111,6 +111,7 @@ void toProto(const sim::Observation& in, v1::Observation* out) {
   toProto(in.end_effector, out->mutable_end_effector());
   toProto(in.target, out->mutable_target());
   toProto(in.cylinder, out->mutable_cylinder());
+  toProto(in.cylinder_axis, out->mutable_cylinder_axis());
   out->mutable_joint_positions()->Assign(in.q.begin(), in.q.end());
   out->mutable_joint_velocities()->Assign(in.qd.begin(), in.qd.end());
   auto* c = out->mutable_contacts();

@@ -40,6 +40,7 @@ struct Observation {
   Eigen::Vector3d end_effector = Eigen::Vector3d::Zero();
   Eigen::Vector3d target = Eigen::Vector3d::Zero();    // desired goal
   Eigen::Vector3d cylinder = Eigen::Vector3d::Zero();  // where the cylinder body is
+  Eigen::Vector3d cylinder_axis = Eigen::Vector3d::UnitZ();  // its axis (unit; +z upright)
   std::vector<double> q, qd;
   Contacts contacts;
   std::uint32_t episode_step = 0;

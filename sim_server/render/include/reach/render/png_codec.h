@@ -1,5 +1,5 @@
 #pragma once
-// PNG encoding of rendered frames, kept apart from the GL code so only this file needs OpenCV.
+// PNG encoding of rendered frames (reach/common/png.h, libpng), kept apart from the GL code.
 #include <string>
 
 #include "reach/render/image.h"

@@ -1,0 +1,9 @@
+# The vision layer: outline maths and data sets (unit), the extractors on frames that a real
+# reach-server renders (integration).
+add_executable(vision_test
+  classical_extractor_test.cc
+  dataset_test.cc
+  silhouette_test.cc)
+target_link_libraries(vision_test PRIVATE reach_vision reach_vision_record reach_test_server
+  GTest::gtest_main)
+gtest_discover_tests(vision_test PROPERTIES TIMEOUT 300)

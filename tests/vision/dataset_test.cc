@@ -1,0 +1,117 @@
+// Data sets on disk: a round trip, and files that lie give errors naming the file.
+#include "reach/vision/dataset.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "reach/common/png.h"
+
+namespace reach::vision {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path freshDir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() / ("reach_vision_" + std::string(info->name()) +
+                                                  "_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string blankPng(int w, int h) {
+  return png::encode(w, h, std::vector<std::uint8_t>(3u * w * h, 90).data(), 3u * w * h);
+}
+
+DatasetInfo info() {
+  DatasetInfo i;
+  i.view = viewOf(CameraParams{});
+  i.seed = 7;
+  i.server_version = "test";
+  return i;
+}
+
+fs::path writeSmall(const std::string& name) {
+  const fs::path dir = freshDir(name);
+  DatasetWriter w(dir.string(), info());
+  for (std::size_t i = 0; i < 3; ++i) {
+    FrameLabel l;
+    l.seed = 100 + i;
+    l.target = {0.1 * i, -0.2, 1.12};
+    l.q = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+    l.visible_fraction = 0.5;
+    w.addFrame(2 - i, l, blankPng(120, 120));  // out of order: rows follow the index
+  }
+  w.addBackground(0, blankPng(120, 120));
+  w.finish();
+  return dir;
+}
+
+TEST(Dataset, RoundTripKeepsLabelsCameraAndFrames) {
+  const fs::path dir = writeSmall("rt");
+  const Dataset d = Dataset::open(dir.string());
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d.labels()[0].seed, 102u);
+  EXPECT_DOUBLE_EQ(d.labels()[2].target.x(), 0.0);
+  EXPECT_DOUBLE_EQ(d.labels()[1].q[5], 0.6);
+  EXPECT_EQ(d.labels()[1].file, "frames/000001.png");
+  EXPECT_TRUE(d.info().view.world_from_camera.isApprox(info().view.world_from_camera));
+  EXPECT_DOUBLE_EQ(d.info().view.intrinsics.fx, info().view.intrinsics.fx);
+  EXPECT_EQ(d.frame(1).rgb.size(), 120u * 120u * 3u);
+  EXPECT_EQ(d.backgroundFiles().size(), 1u);
+  EXPECT_THROW(DatasetWriter(dir.string(), info()), std::runtime_error);  // never overwritten
+  fs::remove_all(dir);
+}
+
+TEST(Dataset, BrokenPartsAreNamed) {
+  const fs::path dir = writeSmall("broken");
+  // A row with a word where a number belongs.
+  {
+    std::ifstream in(dir / "index.csv");
+    std::string all((std::istreambuf_iterator<char>(in)), {});
+    const auto pos = all.find("0.5\n");
+    all.replace(pos, 3, "half");
+    std::ofstream(dir / "index.csv") << all;
+  }
+  try {
+    Dataset::open(dir.string());
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("index.csv:2"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+
+  const fs::path dir2 = writeSmall("frame");
+  std::ofstream(dir2 / "frames" / "000001.png") << "truncated";
+  const Dataset d = Dataset::open(dir2.string());
+  try {
+    d.frame(1);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("000001.png"), std::string::npos) << e.what();
+  }
+  png::writeFile((dir2 / "frames" / "000002.png").string(),
+                 {64, 64, std::vector<std::uint8_t>(64 * 64 * 3)});
+  EXPECT_THROW(d.frame(2), std::runtime_error);  // 64x64 where the camera has 120x120
+  fs::remove(dir2 / "meta.json");
+  EXPECT_THROW(Dataset::open(dir2.string()), std::runtime_error);
+  fs::remove_all(dir2);
+}
+
+TEST(Dataset, FramesThatDoNotMatchTheirCameraAreRefused) {
+  Frame f;
+  f.view = viewOf(CameraParams{});
+  EXPECT_THROW(f.validate(), std::invalid_argument);  // empty
+  f.rgb.assign(100, 0);
+  EXPECT_THROW(f.validate(), std::invalid_argument);  // wrong size
+  f.rgb.assign(120 * 120 * 3, 0);
+  EXPECT_NO_THROW(f.validate());
+  f.view.intrinsics.fx = 0;
+  EXPECT_THROW(f.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace reach::vision

@@ -1,0 +1,275 @@
+#include "frame_recorder.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "reach/common/action_space.h"
+#include "reach/common/png.h"
+#include "reach/common/rng.h"
+#include "reach/common/rpc_channel.h"
+#include "reach/v1/reach.grpc.pb.h"
+#include "reach/vision/cylinder_silhouette.h"
+#include "reach/vision/dataset.h"
+
+namespace reach::vision {
+namespace {
+
+namespace v1 = reach::v1;
+
+// The cylinder counts as lying once its axis tilts more than this (the server's toppled test).
+const double kLyingCos = std::cos(30.0 * std::numbers::pi / 180.0);
+constexpr std::uint64_t kSessionStream = 11;
+
+Eigen::Vector3d vec(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+CameraView viewFrom(const v1::CameraResponse& r) {
+  CameraView v;
+  v.width = static_cast<int>(r.width());
+  v.height = static_cast<int>(r.height());
+  v.intrinsics = {r.intrinsics().fx(), r.intrinsics().fy(), r.intrinsics().cx(),
+                  r.intrinsics().cy()};
+  if (r.camera_rotation_size() != 9) throw std::runtime_error("Camera reply without a rotation");
+  for (int i = 0; i < 9; ++i) v.world_from_camera.linear()(i / 3, i % 3) = r.camera_rotation(i);
+  v.world_from_camera.translation() = vec(r.camera_position());
+  v.validate();
+  return v;
+}
+
+// Pixel centres inside the outline, also those beyond the image's edges.
+int pixelsInside(const ConvexPolygon& outline) {
+  int n = 0;
+  const int c0 = static_cast<int>(std::floor(outline.lower().x())) - 1;
+  const int r0 = static_cast<int>(std::floor(outline.lower().y())) - 1;
+  const int c1 = static_cast<int>(std::ceil(outline.upper().x())) + 1;
+  const int r1 = static_cast<int>(std::ceil(outline.upper().y())) + 1;
+  for (int r = r0; r <= r1; ++r)
+    for (int c = c0; c <= c1; ++c) n += outline.signedDistance({c + 0.5, r + 0.5}) < 0;
+  return n;
+}
+
+class Recorder {
+ public:
+  Recorder(const std::string& server, const rpc::ClientSecurity& security, RecordOptions o)
+      : security_(security), o_(std::move(o)) {
+    stub_ = v1::ReachSim::NewStub(rpc::makeChannel(server, security));
+    v1::GetSpecRequest req;
+    call("GetSpec", [&](grpc::ClientContext* c) { return stub_->GetSpec(c, req, &spec_); });
+    geometry_ = {spec_.table().cylinder_radius(), spec_.table().cylinder_length(),
+                 spec_.table().surface_z()};
+    for (const auto& a : spec_.action_spaces()) {
+      if (a.name() != "A3" || a.low_size() != kArmJoints || a.high_size() != kArmJoints) continue;
+      for (int j = 0; j < kArmJoints; ++j) {
+        low_[j] = a.low(j);
+        high_[j] = a.high(j);
+      }
+      have_a3_ = true;
+    }
+    if (o_.arm == "random" && !have_a3_) throw std::runtime_error("the server has no A3 space");
+  }
+
+  RecordStats run(const std::function<void(int)>& progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int threads = o_.sessions >= 2 ? 2 : 1;
+    const int per_thread = std::max(1, o_.sessions / threads);
+    std::vector<std::vector<std::string>> ids(threads);
+    for (int t = 0; t < threads; ++t)
+      for (int k = 0; k < per_thread; ++k) ids[t].push_back(createSession(t * per_thread + k));
+    recordBackground(ids[0].front());
+    std::atomic<int> next_wave{0}, done{0};
+    std::exception_ptr failure;
+    std::mutex failure_mu;
+    const int waves = (o_.frames + per_thread - 1) / per_thread;
+    const auto work = [&](int t) {
+      try {
+        for (int w; (w = next_wave++) < waves;) {
+          const int first = w * per_thread;
+          const int count = std::min(per_thread, o_.frames - first);
+          recordWave(ids[t], first, count);
+          const int d = done += count;
+          if (progress) progress(d);
+        }
+      } catch (...) {
+        std::lock_guard lock(failure_mu);
+        if (!failure) failure = std::current_exception();
+        next_wave = waves;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    for (const auto& group : ids)
+      for (const auto& id : group) closeSession(id);
+    if (failure) std::rethrow_exception(failure);
+    writer_->finish();
+    RecordStats stats;
+    stats.frames = o_.frames;
+    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return stats;
+  }
+
+ private:
+  template <class F>
+  void call(const char* rpc, F&& f) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    rpc::authorize(ctx, security_);
+    const grpc::Status st = f(&ctx);
+    if (!st.ok()) {
+      throw std::runtime_error(std::string(rpc) + " failed: " + st.error_message() + " (code " +
+                               std::to_string(st.error_code()) + ")");
+    }
+  }
+
+  std::string createSession(int k) {
+    v1::CreateSessionRequest req;
+    req.set_seed(Rng::derived(o_.seed, kSessionStream + k).next());
+    req.mutable_options()->set_physical_cylinder(o_.cylinder == "physical");
+    v1::CreateSessionResponse resp;
+    call("CreateSession",
+         [&](grpc::ClientContext* c) { return stub_->CreateSession(c, req, &resp); });
+    return resp.session_id();
+  }
+  void closeSession(const std::string& id) {
+    v1::CloseSessionRequest req;
+    req.set_session_id(id);
+    v1::CloseSessionResponse resp;
+    grpc::ClientContext ctx;
+    rpc::authorize(ctx, security_);
+    stub_->CloseSession(&ctx, req, &resp);  // best effort
+  }
+
+  // Frames without the target at the initial pose; the first one also gives the camera.
+  void recordBackground(const std::string& id) {
+    const int n = std::max(1, o_.background);
+    for (int i = 0; i < n; ++i) {
+      v1::BatchStepRequest req;
+      v1::BatchItem* item = req.add_items();
+      item->set_session_id(id);
+      item->set_reset(true);
+      item->mutable_reset_request()->set_seed(Rng::derived(o_.seed, 1u << 30).next() + i);
+      item->mutable_camera()->set_hide_target(true);
+      item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_PNG);
+      v1::BatchStepResponse resp;
+      call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, req, &resp); });
+      const v1::CameraResponse& cam = resp.results(0).camera();
+      if (i == 0) {
+        DatasetInfo info;
+        info.view = viewFrom(cam);
+        info.geometry = geometry_;
+        info.arm = o_.arm;
+        info.cylinder = o_.cylinder;
+        info.on_side_fraction = o_.on_side;
+        info.seed = o_.seed;
+        info.server_version = spec_.server_version();
+        view_ = info.view;
+        writer_ = std::make_unique<DatasetWriter>(o_.out, info);
+      }
+      if (o_.background > 0) writer_->addBackground(static_cast<std::size_t>(i), cam.rgb());
+    }
+  }
+
+  // One frame per session: reset (seeded by the frame's index), arm moved if asked, frame.
+  void recordWave(const std::vector<std::string>& ids, int first, int count) {
+    v1::BatchStepRequest req;
+    for (int k = 0; k < count; ++k) {
+      Rng rng = Rng::derived(o_.seed, static_cast<std::uint64_t>(first + k));
+      v1::BatchItem* item = req.add_items();
+      item->set_session_id(ids[k]);
+      item->set_reset(true);
+      item->mutable_reset_request()->set_seed(rng.next());
+      if (rng.uniform() < o_.on_side)
+        item->mutable_reset_request()->set_placement(v1::CYLINDER_PLACEMENT_ON_SIDE);
+      if (o_.arm == "random") {
+        item->set_execute(true);
+        for (int j = 0; j < kArmJoints; ++j)
+          item->mutable_execute_request()->add_joint_targets(rng.uniform(low_[j], high_[j]));
+      }
+      item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_PNG);
+    }
+    v1::BatchStepResponse resp;
+    call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, req, &resp); });
+    v1::BatchStepResponse hidden;
+    if (o_.visibility) {
+      v1::BatchStepRequest hide;
+      for (int k = 0; k < count; ++k) {
+        v1::BatchItem* item = hide.add_items();
+        item->set_session_id(ids[k]);
+        item->mutable_camera()->set_hide_target(true);
+      }
+      call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, hide, &hidden); });
+    }
+    SilhouetteProjector projector;
+    ConvexPolygon outline;
+    for (int k = 0; k < count; ++k) {
+      const v1::BatchItemResult& r = resp.results(k);
+      const v1::Observation& obs = r.has_step() ? r.step().observation() : r.reset_observation();
+      FrameLabel label;
+      label.seed = req.items(k).reset_request().seed();
+      label.target = vec(obs.cylinder());
+      label.axis = vec(obs.cylinder_axis());
+      label.lying = std::abs(label.axis.z()) < kLyingCos;
+      label.arm_moved = o_.arm == "random";
+      for (int j = 0; j < kArmJoints && j < obs.joint_positions_size(); ++j)
+        label.q[j] = obs.joint_positions(j);
+      if (o_.visibility) {
+        const png::RgbImage shown = png::decode(r.camera().rgb());
+        const std::string& without = hidden.results(k).camera().rgb();
+        int differing = 0;
+        for (std::size_t p = 0; p + 2 < shown.rgb.size(); p += 3) {
+          differing += std::memcmp(shown.rgb.data() + p, without.data() + p, 3) != 0;
+        }
+        projector.project(view_, geometry_, {label.target, label.axis}, &outline);
+        const int full = pixelsInside(outline);
+        label.visible_fraction = full > 0 ? std::min(1.0, double(differing) / full) : 0.0;
+      } else {
+        label.visible_fraction = -1.0;  // not measured
+      }
+      writer_->addFrame(static_cast<std::size_t>(first + k), std::move(label), r.camera().rgb());
+    }
+  }
+
+  std::unique_ptr<v1::ReachSim::Stub> stub_;
+  rpc::ClientSecurity security_;
+  RecordOptions o_;
+  v1::Spec spec_;
+  CylinderGeometry geometry_;
+  CameraView view_;
+  std::array<double, kArmJoints> low_{}, high_{};
+  bool have_a3_ = false;
+  std::unique_ptr<DatasetWriter> writer_;
+};
+
+void check(const RecordOptions& o) {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (o.out.empty()) bad("--out: give the folder for the data set");
+  if (o.frames < 1 || o.frames > 10'000'000) bad("--frames must be in [1, 10000000]");
+  if (o.arm != "initial" && o.arm != "random") bad("--arm must be initial or random");
+  if (o.cylinder != "ghost" && o.cylinder != "physical")
+    bad("--cylinder must be ghost or physical");
+  if (!(o.on_side >= 0.0 && o.on_side <= 1.0)) bad("--on-side must be a share in [0, 1]");
+  if (o.background < 0 || o.background > 10000) bad("--background must be in [0, 10000]");
+  if (o.sessions < 1 || o.sessions > 256) bad("--sessions must be in [1, 256]");
+}
+
+}  // namespace
+
+RecordStats recordDataset(const std::string& server, const rpc::ClientSecurity& security,
+                          const RecordOptions& options, const std::function<void(int)>& progress) {
+  check(options);
+  Recorder recorder(server, security, options);
+  return recorder.run(progress);
+}
+
+}  // namespace reach::vision

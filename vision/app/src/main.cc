@@ -1,0 +1,218 @@
+// reach-vision: top-view frames from reach-server and the target extracted from them.
+//   dataset  record labelled frames (and background frames) into a folder
+//   extract  run an extractor over a data set and report its error and declined frames
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+
+#include "frame_recorder.h"
+#include "reach/common/atomic_file.h"
+#include "reach/common/child_process.h"
+#include "reach/common/png.h"
+#include "reach/common/rpc_security.h"
+#include "reach/vision/classical_extractor.h"
+#include "reach/vision/dataset.h"
+#include "reach/vision/extraction_report.h"
+#include "reach/vision/pictures.h"
+
+namespace {
+
+using namespace reach::vision;
+
+struct Common {
+  std::string server;
+  reach::rpc::ClientSecurity security;
+  std::string token_file;
+};
+
+// The frames without the target that a data set carries: the classical background.
+BackgroundModel backgroundOf(const Dataset& data) {
+  BackgroundModel bg;
+  for (const auto& file : data.backgroundFiles()) bg.add(data.loadFrame(file));
+  if (bg.frames() == 0) {
+    throw std::runtime_error(data.dir() +
+                             " has no background frames (record with --background N > 0)");
+  }
+  return bg;
+}
+
+int runDataset(const Common& c, const RecordOptions& o) {
+  std::optional<reach::LocalReachServer> local;
+  std::string server = c.server;
+  if (server.empty()) {
+    reach::ChildProcess::Options options;
+    options.kill_with_parent = true;
+    local = reach::startLocalReachServer("", {"--max-sessions", "512", "--log-level", "warn"},
+                                         std::chrono::seconds(30), options);
+    server = local->address;
+  }
+  reach::rpc::ClientSecurity security = c.security;
+  security.token = reach::rpc::loadToken(c.token_file);
+  const RecordStats s = recordDataset(server, security, o, [&](int done) {
+    if (done % 1000 == 0 || done == o.frames)
+      std::fprintf(stderr, "\r%d / %d frames", done, o.frames);
+  });
+  std::fprintf(stderr, "\n");
+  std::printf("recorded %d frames in %.2f s (%.0f frames/s) into %s\n", s.frames, s.seconds,
+              s.framesPerSecond(), o.out.c_str());
+  return 0;
+}
+
+struct ExtractArgs {
+  std::string data, background_data, method = "classical", json;
+  std::size_t limit = 0;
+  int show_worst = 0;
+};
+
+int runExtract(const ExtractArgs& a) {
+  const Dataset data = Dataset::open(a.data);
+  const Dataset bg_data = a.background_data.empty() ? data : Dataset::open(a.background_data);
+  if (a.method != "classical") throw std::invalid_argument("--method: classical");
+  ClassicalExtractor extractor(backgroundOf(bg_data), data.info().geometry);
+  const ExtractionReport r = evaluateExtractor(extractor, data, a.limit);
+  std::printf(
+      "| extractor | frames | declined | x mean / p95 / max (mm) | y mean / p95 / max (mm) | "
+      "us/frame |\n");
+  std::printf("|---|---|---|---|---|---|\n%s\n", r.markdownRow().c_str());
+  for (int s = 1; s < kExtractionStatuses; ++s) {
+    if (r.by_status[s])
+      std::printf("  declined %s: %d\n", statusName(static_cast<ExtractionStatus>(s)),
+                  r.by_status[s]);
+  }
+  if (!a.json.empty()) reach::writeFileAtomically(a.json, r.json());
+  if (a.show_worst > 0) {
+    std::vector<FrameResult> v = r.results;
+    std::sort(v.begin(), v.end(), [](const FrameResult& x, const FrameResult& y) {
+      return x.error.norm() > y.error.norm();
+    });
+    std::printf("largest errors:\n");
+    for (int i = 0; i < a.show_worst && i < static_cast<int>(v.size()); ++i) {
+      const FrameLabel& l = data.labels()[v[i].index];
+      const Extraction& e = v[i].extraction;
+      std::printf(
+          "  frame %zu: target (%.4f, %.4f), error (%.2f, %.2f) mm, visible %.2f, "
+          "uncertain %.1f mm, %d pixels%s\n",
+          v[i].index, l.target.x(), l.target.y(), 1e3 * v[i].error.x(), 1e3 * v[i].error.y(),
+          e.visible_fraction, 1e3 * e.uncertainty, e.pixels, e.lying ? ", lying" : "");
+    }
+  }
+  return 0;
+}
+
+struct PicturesArgs {
+  std::string data, background_data, out;
+  std::vector<std::size_t> frames;
+  int count = 12;
+  bool worst = false;
+};
+
+// The classical pipeline's stages for a few frames, and a grid of annotated frames.
+int runPictures(const PicturesArgs& a) {
+  const Dataset data = Dataset::open(a.data);
+  const Dataset bg_data = a.background_data.empty() ? data : Dataset::open(a.background_data);
+  ClassicalExtractor extractor(backgroundOf(bg_data), data.info().geometry);
+  std::vector<std::size_t> chosen = a.frames;
+  if (chosen.empty()) {
+    const std::size_t n = std::min<std::size_t>(data.size(), a.count);
+    if (a.worst) {
+      const ExtractionReport r = evaluateExtractor(extractor, data);
+      std::vector<FrameResult> v = r.results;
+      std::sort(v.begin(), v.end(), [](const FrameResult& x, const FrameResult& y) {
+        return x.error.norm() > y.error.norm();
+      });
+      for (std::size_t i = 0; i < n; ++i) chosen.push_back(v[i].index);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) chosen.push_back(i);
+    }
+  }
+  std::vector<reach::png::RgbImage> grid, stages;
+  for (std::size_t i : chosen) {
+    if (i >= data.size()) throw std::invalid_argument("--frames: no frame " + std::to_string(i));
+    const Frame f = data.frame(i);
+    ClassicalStages st;
+    const Extraction e = extractor.extractWithStages(f, &st);
+    const Eigen::Vector3d truth = data.labels()[i].target;
+    char caption[96];
+    if (e.found()) {
+      std::snprintf(caption, sizeof caption, "#%zu err %.1f mm", i,
+                    1e3 * (e.position.head<2>() - truth.head<2>()).norm());
+    } else {
+      std::snprintf(caption, sizeof caption, "#%zu %s", i, statusName(e.status));
+    }
+    Marks m;
+    m.extraction = &e;
+    m.outline = &st.outline;
+    if (e.pixels > 0) m.centroid = st.centroid;
+    m.truth = truth;
+    m.caption = caption;
+    grid.push_back(annotatedFrame(f, m));
+    stages.push_back(stagesPicture(f, st, e, truth));
+  }
+  std::filesystem::create_directories(a.out);
+  const std::string grid_path = a.out + "/classical_extraction.png";
+  const std::string stages_path = a.out + "/classical_stages.png";
+  reach::png::writeFile(grid_path, tile(grid, 4));
+  reach::png::writeFile(stages_path, tile(stages, 1));
+  std::printf("pictures: %s\n          %s\n", grid_path.c_str(), stages_path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reach-vision: labelled top-view frames and target extraction"};
+  app.require_subcommand(1);
+  Common common;
+  RecordOptions rec;
+  auto* dataset = app.add_subcommand("dataset", "record labelled frames from a reach-server");
+  dataset->add_option("--server", common.server, "reach-server HOST:PORT (default: a local one)");
+  dataset->add_option("--out", rec.out, "folder for the data set")->required();
+  dataset->add_option("--frames", rec.frames, "frames to record")->check(CLI::Range(1, 10000000));
+  dataset->add_option("--arm", rec.arm, "initial (q = 0, the paper's) or random (A3 poses)")
+      ->check(CLI::IsMember({"initial", "random"}));
+  dataset->add_option("--cylinder", rec.cylinder, "ghost or physical (the arm may topple it)")
+      ->check(CLI::IsMember({"ghost", "physical"}));
+  dataset->add_option("--on-side", rec.on_side, "share of cylinders laid on their side")
+      ->check(CLI::Range(0.0, 1.0));
+  dataset->add_option("--background", rec.background, "frames without the target")
+      ->check(CLI::Range(0, 10000));
+  dataset->add_option("--seed", rec.seed, "every target, pose and placement flows from it");
+  dataset->add_option("--sessions", rec.sessions, "frames per batch")->check(CLI::Range(1, 256));
+  dataset->add_flag("!--no-visibility", rec.visibility,
+                    "skip the visible-fraction label (one render less per frame)");
+  dataset->add_option("--tls-ca", common.security.tls_ca_file, "PEM CA of the server certificate");
+  dataset->add_option("--token-file", common.token_file, "file with the server's token");
+
+  ExtractArgs ex;
+  auto* extract = app.add_subcommand("extract", "evaluate an extractor on a data set");
+  extract->add_option("--data", ex.data, "data set folder")->required();
+  extract->add_option("--background-data", ex.background_data,
+                      "data set whose background frames to use (default: --data's)");
+  extract->add_option("--method", ex.method, "classical")->check(CLI::IsMember({"classical"}));
+  extract->add_option("--limit", ex.limit, "first N frames only");
+  extract->add_option("--json", ex.json, "write the summary here");
+  extract->add_option("--show-worst", ex.show_worst, "print the N frames with the largest errors");
+  PicturesArgs pic;
+  auto* pictures = app.add_subcommand("pictures", "the classical stages drawn for some frames");
+  pictures->add_option("--data", pic.data, "data set folder")->required();
+  pictures->add_option("--background-data", pic.background_data, "data set with the background");
+  pictures->add_option("--out", pic.out, "folder for the pictures")->required();
+  pictures->add_option("--frames", pic.frames, "frame indices (default: the first --count)");
+  pictures->add_option("--count", pic.count, "how many frames")->check(CLI::Range(1, 64));
+  pictures->add_flag("--worst", pic.worst, "the frames with the largest errors");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*dataset) return runDataset(common, rec);
+    if (*extract) return runExtract(ex);
+    if (*pictures) return runPictures(pic);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "reach-vision: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,69 @@
+#pragma once
+// The paper's manual pipeline, made exact: background difference, threshold, the target's
+// colour, connected components, the blob's sub-pixel centroid, then the cylinder's projected
+// outline (cylinder_silhouette.h) fitted to the blob where it is visible, which models what
+// the centroid cannot (an off-centre cylinder shows its side; a lying one is long; the arm
+// or the image edge may hide part of it). The position comes from a ray-plane intersection
+// at the height the fitted cylinder's centre has, through the camera the frame reports.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "reach/vision/background_model.h"
+#include "reach/vision/cylinder_silhouette.h"
+#include "reach/vision/extraction.h"
+
+namespace reach::vision {
+
+struct ClassicalConfig {
+  int changed_threshold = 30;   // sum over R, G, B of |frame - background| above: changed
+  int min_blue_excess = 40;     // B - max(R, G) above: the target's colour
+  int min_blob_pixels = 3;      // smaller components are ignored
+  double cap_brightness = 0.8;  // of the blob's brightest pixel: on the upright cylinder's cap
+  int flat_cap_levels = 8;      // the cap's brightness range (of 255) for a flat, upright cap
+  double min_visible_fraction = 0.35;
+  double max_uncertainty = 0.004;  // m: positions the pixels cannot tell apart may reach this far
+  // Known pixels that the fitted outline contradicts, per pixel of its perimeter.
+  double max_inconsistency = 0.2;
+  int rim_points = 24;
+};
+
+// The intermediate images, for pictures and tests (one byte per pixel, 0 or 255).
+struct ClassicalStages {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> difference;  // sum |frame - background| / 3
+  std::vector<std::uint8_t> changed, target, occluder;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // of the blob, sub-pixel
+  ConvexPolygon outline;                               // fitted; empty when none
+};
+
+class ClassicalExtractor final : public TargetExtractor {
+ public:
+  ClassicalExtractor(BackgroundModel background, CylinderGeometry geometry,
+                     ClassicalConfig config = {});
+  ~ClassicalExtractor() override;
+  Extraction extract(const Frame& frame) override;
+  std::string name() const override { return "classical"; }
+  // The last extract()'s target mask, centroid and outline (the hot path computes no more).
+  const ClassicalStages& stages() const { return stages_; }
+  // Extracts and fills every stage (difference, changed, occluder too), for pictures.
+  Extraction extractWithStages(const Frame& frame, ClassicalStages* stages);
+
+ private:
+  struct Fit;
+  struct Scratch;
+  Fit fitUpright(const CameraView& view, const Eigen::Vector2d& centroid);
+  Fit fitLying(const CameraView& view, const Eigen::Vector2d& centroid, double image_angle);
+  // Residuals of the outline's area coverage against the known pixels' labels.
+  void residuals(const ConvexPolygon& outline, std::vector<double>& r) const;
+  // How many known pixels the outline (and an upright cylinder's cap, when given)
+  // contradicts, and how much of the outline is seen.
+  void score(Fit& fit, const ConvexPolygon* cap) const;
+  BackgroundModel background_;
+  CylinderGeometry geometry_;
+  ClassicalConfig config_;
+  ClassicalStages stages_;
+  std::unique_ptr<Scratch> scratch_;
+};
+
+}  // namespace reach::vision

@@ -1,0 +1,52 @@
+#pragma once
+// A top-view camera frame as the vision layer sees it: RGB pixels and the camera that took
+// them (intrinsics and pose, as the Camera RPC reports them), plus the geometry of the
+// target cylinder and the table it stands on. No gRPC, no OpenCV types.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "reach/common/camera.h"
+
+namespace reach::vision {
+
+struct CameraView {
+  int width = 0;
+  int height = 0;
+  Intrinsics intrinsics;  // OpenCV convention, pixel (col, row) centred at (col + .5, row + .5)
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& world) const {
+    return reach::project(intrinsics, world_from_camera, world);
+  }
+  // The point of the horizontal plane z = plane_z seen at pixel coordinates uv.
+  std::optional<Eigen::Vector3d> unproject(const Eigen::Vector2d& uv, double plane_z) const {
+    return unprojectToPlane(intrinsics, world_from_camera, uv, plane_z);
+  }
+  // Throws std::invalid_argument naming what is wrong (size, focal length, rotation).
+  void validate() const;
+};
+
+// The camera of CameraParams (the scene's defaults), as the server computes it.
+CameraView viewOf(const CameraParams& params);
+
+// The target and where it rests (Spec.table).
+struct CylinderGeometry {
+  double radius = 0.0275;
+  double length = 0.115;
+  double table_z = 1.0625;  // the table top the cylinder stands (or lies) on
+  double uprightCentreZ() const { return table_z + 0.5 * length; }
+  double lyingCentreZ() const { return table_z + radius; }
+};
+
+struct Frame {
+  CameraView view;
+  std::vector<std::uint8_t> rgb;  // row-major, top row first, 3 bytes per pixel
+
+  // Throws std::invalid_argument for an empty frame or pixels that do not match the view.
+  void validate() const;
+};
+
+}  // namespace reach::vision

@@ -1,0 +1,584 @@
+#include "reach/vision/classical_extractor.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace reach::vision {
+namespace {
+
+// A pixel whose content the fit knows: inside the target (1) or plain background (0).
+// Pixels the arm changed, and pixels outside the image, are unknown and not listed.
+struct KnownPixel {
+  Eigen::Vector2d uv;
+  double inside = 0.0;
+};
+
+// Pixels around the blob's box that the fits see (an upright outline fits its blob's box).
+constexpr int kUprightPad = 3;
+
+int brightness(const Frame& f, int w, int r, int c) {
+  const std::uint8_t* p = f.rgb.data() + 3 * (static_cast<std::size_t>(r) * w + c);
+  return std::max({p[0], p[1], p[2]});
+}
+
+double coverage(double sd) { return std::clamp(0.5 - sd, 0.0, 1.0); }
+
+// Whether p is within `pad` of the outline's bounding box (farther pixels are saturated).
+bool nearBox(const ConvexPolygon& poly, const Eigen::Vector2d& p, double pad) {
+  return p.x() > poly.lower().x() - pad && p.y() > poly.lower().y() - pad &&
+         p.x() < poly.upper().x() + pad && p.y() < poly.upper().y() + pad;
+}
+
+// Least squares of (area coverage - label) over a shift of the outline in the image. For a
+// pixel centre at distance s from a straight edge, coverage 0.5 - s has zero mean error
+// against point-sampled labels, so the fit is unbiased and uses every boundary pixel.
+Eigen::Vector2d fitShift(const ConvexPolygon& poly, const std::vector<KnownPixel>& known) {
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  for (int it = 0; it < 10; ++it) {
+    Eigen::Matrix2d h = 1e-6 * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (const KnownPixel& k : known) {
+      if (!nearBox(poly, k.uv - shift, 1.0)) continue;
+      Eigen::Vector2d n = Eigen::Vector2d::Zero();
+      const double c = 0.5 - poly.signedDistance(k.uv - shift, &n);
+      if (c <= 0.0 || c >= 1.0) continue;
+      h += n * n.transpose();
+      g += (c - k.inside) * n;
+    }
+    const Eigen::Vector2d step = -h.ldlt().solve(g);
+    const double len = step.norm();
+    shift += len > 1.0 ? step / len : step;  // trust region of a pixel
+    if (len < 1e-4) break;
+  }
+  return shift;
+}
+
+// Clips a convex polygon (in place) to the half-plane g . p + c >= 0.
+void clipHalfPlane(std::vector<Eigen::Vector2d>& poly, std::vector<Eigen::Vector2d>& tmp,
+                   const Eigen::Vector2d& g, double c) {
+  tmp.clear();
+  for (std::size_t i = 0, n = poly.size(); i < n; ++i) {
+    const Eigen::Vector2d& a = poly[i];
+    const Eigen::Vector2d& b = poly[(i + 1) % n];
+    const double fa = g.dot(a) + c, fb = g.dot(b) + c;
+    if (fa >= 0) tmp.push_back(a);
+    if ((fa >= 0) != (fb >= 0)) tmp.push_back(a + (fa / (fa - fb)) * (b - a));
+  }
+  poly.swap(tmp);
+}
+
+Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& p) {
+  double a = 0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
+    const Eigen::Vector2d& u = p[i];
+    const Eigen::Vector2d& v = p[(i + 1) % n];
+    const double w = u.x() * v.y() - v.x() * u.y();
+    a += w;
+    c += w * (u + v);
+  }
+  if (std::abs(a) < 1e-12) {
+    c.setZero();
+    for (const auto& q : p) c += q;
+    return c / static_cast<double>(p.size());
+  }
+  return c / (3.0 * a);
+}
+
+// The centroid of the shifts that every pixel near the outline agrees with (each label
+// says on which side of the outline the pixel centre lies): with the labels exact, the
+// true shift lies in that set, and its centroid is the estimate of least expected squared
+// error. Each pixel's condition is linearised at the current shift, which is refreshed
+// twice. Returns the shift unchanged where the conditions contradict each other even with a
+// little slack (region is then empty); otherwise region holds the set, relative to the
+// returned shift.
+// Pixels whose label (inside or outside) constrains where an outline may lie.
+struct Constraint {
+  const ConvexPolygon* outline;
+  const std::vector<KnownPixel>* pixels;
+};
+
+constexpr double kSearch = 1.5;  // pixels
+constexpr double kSlack = 0.15;  // pixels
+
+Eigen::Vector2d feasibleCentre(std::initializer_list<Constraint> constraints, Eigen::Vector2d shift,
+                               std::vector<Eigen::Vector2d>& region,
+                               std::vector<Eigen::Vector2d>& tmp) {
+  // The outline model is not pixel-exact (a rim of a few dozen points, a rasteriser's tie
+  // rules): where no shift satisfies every pixel, each may be off by a little.
+  for (double slack : {0.0, kSlack}) {
+    Eigen::Vector2d s = shift;
+    bool empty = false;
+    for (int pass = 0; pass < 2 && !empty; ++pass) {
+      // Wider than any well-fixed frame's set: one that fills it is not fixed by its pixels.
+      region = {{-kSearch, -kSearch}, {kSearch, -kSearch}, {kSearch, kSearch}, {-kSearch, kSearch}};
+      for (const Constraint& con : constraints) {
+        for (const KnownPixel& k : *con.pixels) {
+          if (empty || !nearBox(*con.outline, k.uv - s, 1.5)) continue;
+          Eigen::Vector2d n = Eigen::Vector2d::Zero();
+          const double sign = k.inside > 0.5 ? -1.0 : 1.0;
+          const double margin = sign * con.outline->signedDistance(k.uv - s, &n);
+          if (margin > 1.5) continue;
+          clipHalfPlane(region, tmp, -sign * n, margin + slack);
+          empty = region.size() < 3;
+        }
+      }
+      if (empty) break;
+      const Eigen::Vector2d c = polygonCentroid(region);
+      s += c;
+      for (auto& v : region) v -= c;
+      if (c.norm() < 1e-4) break;
+    }
+    if (!empty) return s;
+  }
+  region.clear();
+  return shift;
+}
+
+// How far (metres) the positions in a feasible region (image shifts around the estimate)
+// reach; a region that fills the search box means the pixels do not fix the position.
+double regionReach(const std::vector<Eigen::Vector2d>& region, const Eigen::Matrix2d& jacobian) {
+  if (region.empty()) return std::numeric_limits<double>::infinity();  // pixels contradict
+  const Eigen::PartialPivLU<Eigen::Matrix2d> lu(jacobian);
+  double reach = 0;
+  for (const auto& v : region) reach = std::max(reach, lu.solve(v).norm());
+  return reach;
+}
+
+// d(u, v) / d(x, y) of the image of a table point at height z.
+Eigen::Matrix2d imageJacobian(const CameraView& view, const Eigen::Vector3d& p) {
+  constexpr double h = 1e-4;
+  const auto uv = [&](double dx, double dy) {
+    return view.project(p + Eigen::Vector3d(dx, dy, 0)).value_or(Eigen::Vector2d::Zero());
+  };
+  Eigen::Matrix2d j;
+  j.col(0) = (uv(h, 0) - uv(-h, 0)) / (2 * h);
+  j.col(1) = (uv(0, h) - uv(0, -h)) / (2 * h);
+  return j;
+}
+
+}  // namespace
+
+const char* statusName(ExtractionStatus s) {
+  switch (s) {
+    case ExtractionStatus::kFound:
+      return "found";
+    case ExtractionStatus::kNoTarget:
+      return "no_target";
+    case ExtractionStatus::kSeveralBlobs:
+      return "several_blobs";
+    case ExtractionStatus::kMostlyHidden:
+      return "mostly_hidden";
+    case ExtractionStatus::kNotACylinder:
+      return "not_a_cylinder";
+    case ExtractionStatus::kUncertain:
+      return "uncertain";
+  }
+  return "unknown";
+}
+
+struct ClassicalExtractor::Fit {
+  CylinderPose pose;
+  double yaw = 0.0;
+  bool lying = false;
+  ConvexPolygon outline;
+  double inconsistency = 1e9;  // contradicted known pixels per perimeter pixel
+  double visible = 0.0;
+  double uncertainty = 1e9;  // metres: how far the agreeing positions reach from the estimate
+};
+
+struct ClassicalExtractor::Scratch {
+  explicit Scratch(int rim_points) : projector(rim_points) {}
+  cv::Mat labels, stats, centroids;
+  std::vector<int> group;  // component labels that make up the target
+  std::vector<KnownPixel> known;
+  std::vector<KnownPixel> known_cap;  // target pixels: on the cap (1) or the side (0)
+  ConvexPolygon cap;
+  std::vector<Eigen::Vector2d> region, tmp;
+  std::vector<double> residual, residual_step;
+  SilhouetteProjector projector;
+  ConvexPolygon poly;
+};
+
+ClassicalExtractor::ClassicalExtractor(BackgroundModel background, CylinderGeometry geometry,
+                                       ClassicalConfig config)
+    : background_(std::move(background)),
+      geometry_(geometry),
+      config_(config),
+      scratch_(std::make_unique<Scratch>(config.rim_points)) {
+  // One frame is small: OpenCV's worker threads cost more than they save, and an extractor
+  // must run on one core beside the trainer.
+  cv::setNumThreads(1);
+  background_.mean();  // throws now for an empty model, not at the first frame
+}
+
+ClassicalExtractor::~ClassicalExtractor() = default;
+
+namespace {
+
+int differenceAt(const std::uint8_t* p, const std::uint8_t* b) {
+  return std::abs(p[0] - b[0]) + std::abs(p[1] - b[1]) + std::abs(p[2] - b[2]);
+}
+bool targetColoured(const std::uint8_t* p, const ClassicalConfig& c) {
+  return p[2] - std::max(p[0], p[1]) > c.min_blue_excess;
+}
+
+// The hot path's one pass: target = differs from the background and has the target's colour.
+// The colour test comes first, as almost every pixel fails it.
+void targetMask(const Frame& f, const std::vector<std::uint8_t>& bg, const ClassicalConfig& c,
+                std::vector<std::uint8_t>& target) {
+  const std::size_t n = static_cast<std::size_t>(f.view.width) * f.view.height;
+  target.resize(n);
+  const std::uint8_t* p = f.rgb.data();
+  const std::uint8_t* b = bg.data();
+  for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
+    target[i] = targetColoured(p, c) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
+  }
+}
+
+// Every stage as an image: changed (differs from the background), target, occluder (changed
+// otherwise: the arm moved there, or away from there).
+void computeMasks(const Frame& f, const std::vector<std::uint8_t>& bg, const ClassicalConfig& c,
+                  ClassicalStages& st) {
+  const std::size_t n = static_cast<std::size_t>(f.view.width) * f.view.height;
+  st.width = f.view.width;
+  st.height = f.view.height;
+  st.difference.resize(n);
+  st.changed.resize(n);
+  st.target.resize(n);
+  st.occluder.resize(n);
+  const std::uint8_t* p = f.rgb.data();
+  const std::uint8_t* b = bg.data();
+  for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
+    const int d = differenceAt(p, b);
+    const bool changed = d > c.changed_threshold;
+    const bool blue = targetColoured(p, c);
+    st.difference[i] = static_cast<std::uint8_t>(d / 3);
+    st.changed[i] = changed ? 255 : 0;
+    st.target[i] = changed && blue ? 255 : 0;
+    st.occluder[i] = changed && !blue ? 255 : 0;
+  }
+}
+
+}  // namespace
+
+Extraction ClassicalExtractor::extract(const Frame& frame) {
+  frame.validate();
+  if (frame.view.width != background_.width() || frame.view.height != background_.height()) {
+    throw std::invalid_argument(
+        "frame of " + std::to_string(frame.view.width) + "x" + std::to_string(frame.view.height) +
+        " pixels does not match the background's " + std::to_string(background_.width()) + "x" +
+        std::to_string(background_.height()));
+  }
+  Scratch& s = *scratch_;
+  const std::vector<std::uint8_t>& bg = background_.mean();
+  targetMask(frame, bg, config_, stages_.target);
+  stages_.width = frame.view.width;
+  stages_.height = frame.view.height;
+  stages_.outline = ConvexPolygon{};
+  const int w = frame.view.width, h = frame.view.height;
+  Extraction out;
+
+  // Components of the target mask; the largest one and those close enough to be the same
+  // cylinder seen in pieces (the arm across it) form the target.
+  cv::Mat target(h, w, CV_8U, stages_.target.data());
+  const int n = cv::connectedComponentsWithStats(target, s.labels, s.stats, s.centroids, 8, CV_32S);
+  int largest = 0;
+  for (int l = 1; l < n; ++l) {
+    if (largest == 0 ||
+        s.stats.at<int>(l, cv::CC_STAT_AREA) > s.stats.at<int>(largest, cv::CC_STAT_AREA)) {
+      largest = l;
+    }
+  }
+  if (largest == 0 || s.stats.at<int>(largest, cv::CC_STAT_AREA) < config_.min_blob_pixels) {
+    out.status = ExtractionStatus::kNoTarget;
+    computeMasks(frame, bg, config_, stages_);
+    int occluded = 0;
+    for (std::uint8_t o : stages_.occluder) occluded += o != 0;
+    out.why = "no target-coloured pixels differ from the background" +
+              (occluded > 0 ? "; the arm (" + std::to_string(occluded) +
+                                  " changed pixels) may cover the target"
+                            : std::string());
+    return out;
+  }
+  const Eigen::Vector2d lc(s.centroids.at<double>(largest, 0), s.centroids.at<double>(largest, 1));
+  const std::optional<Eigen::Vector3d> ground =
+      frame.view.unproject(lc + Eigen::Vector2d(0.5, 0.5), geometry_.table_z);
+  const double depth = ground ? (*ground - frame.view.world_from_camera.translation()).norm()
+                              : frame.view.world_from_camera.translation().z() - geometry_.table_z;
+  // One cylinder, lying, spans at most its length and a diameter.
+  const double group_radius =
+      frame.view.intrinsics.fy * (geometry_.length + 2 * geometry_.radius) / depth;
+  s.group.assign(1, largest);
+  for (int l = 1; l < n; ++l) {
+    if (l == largest || s.stats.at<int>(l, cv::CC_STAT_AREA) < config_.min_blob_pixels) continue;
+    const Eigen::Vector2d c(s.centroids.at<double>(l, 0), s.centroids.at<double>(l, 1));
+    if ((c - lc).norm() <= group_radius) {
+      s.group.push_back(l);
+    } else {
+      out.status = ExtractionStatus::kSeveralBlobs;
+      out.why = "two target-coloured blobs " + std::to_string(std::lround((c - lc).norm())) +
+                " pixels apart, too far to be one cylinder";
+      return out;
+    }
+  }
+
+  // The blob's sub-pixel centroid (first moments over pixel centres) and its second moments.
+  int x0 = w, y0 = h, x1 = 0, y1 = 0;
+  for (int l : s.group) {
+    x0 = std::min(x0, s.stats.at<int>(l, cv::CC_STAT_LEFT));
+    y0 = std::min(y0, s.stats.at<int>(l, cv::CC_STAT_TOP));
+    x1 = std::max(x1, s.stats.at<int>(l, cv::CC_STAT_LEFT) + s.stats.at<int>(l, cv::CC_STAT_WIDTH));
+    y1 = std::max(y1, s.stats.at<int>(l, cv::CC_STAT_TOP) + s.stats.at<int>(l, cv::CC_STAT_HEIGHT));
+  }
+  const auto inGroup = [&](int label) {
+    return label != 0 && std::find(s.group.begin(), s.group.end(), label) != s.group.end();
+  };
+  double m0 = 0, mu = 0, mv = 0, muu = 0, mvv = 0, muv = 0;
+  for (int r = y0; r < y1; ++r) {
+    const int* row = s.labels.ptr<int>(r);
+    for (int c = x0; c < x1; ++c) {
+      if (!inGroup(row[c])) continue;
+      const double u = c + 0.5, v = r + 0.5;
+      m0 += 1;
+      mu += u;
+      mv += v;
+      muu += u * u;
+      mvv += v * v;
+      muv += u * v;
+    }
+  }
+  const Eigen::Vector2d centroid(mu / m0, mv / m0);
+  // Lit from above, an upright cylinder's cap is its brightest part and its side darker:
+  // where the cap's rim runs inside the blob, it is one more edge to fit.
+  int brightest = 0;
+  for (int r = y0; r < y1; ++r) {
+    const int* row = s.labels.ptr<int>(r);
+    for (int c = x0; c < x1; ++c) {
+      if (inGroup(row[c])) brightest = std::max(brightest, brightness(frame, w, r, c));
+    }
+  }
+  s.known_cap.clear();
+  int cap_pixels = 0, dimmest_cap = brightest;
+  for (int r = y0; r < y1; ++r) {
+    const int* row = s.labels.ptr<int>(r);
+    for (int c = x0; c < x1; ++c) {
+      if (!inGroup(row[c])) continue;
+      const int b = brightness(frame, w, r, c);
+      const bool cap = b >= config_.cap_brightness * brightest;
+      s.known_cap.push_back({{c + 0.5, r + 0.5}, cap ? 1.0 : 0.0});
+      if (cap) {
+        ++cap_pixels;
+        dimmest_cap = std::min(dimmest_cap, b);
+      }
+    }
+  }
+  // A flat face under one light is evenly lit; a lying cylinder's curved top is not.
+  const bool flat_cap = cap_pixels >= 4 && brightest - dimmest_cap <= config_.flat_cap_levels;
+  stages_.centroid = centroid;
+  out.pixels = static_cast<int>(m0);
+  const double cuu = muu / m0 - centroid.x() * centroid.x();
+  const double cvv = mvv / m0 - centroid.y() * centroid.y();
+  const double cuv = muv / m0 - centroid.x() * centroid.y();
+  const double image_angle = 0.5 * std::atan2(2 * cuv, cuu - cvv);
+
+  // Known pixels around the blob; beyond them lies only background the fit cannot reach.
+  const auto collectKnown = [&](int pad) {
+    const int rx0 = std::max(0, x0 - pad), ry0 = std::max(0, y0 - pad);
+    const int rx1 = std::min(w, x1 + pad), ry1 = std::min(h, y1 + pad);
+    s.known.clear();
+    for (int r = ry0; r < ry1; ++r) {
+      const int* row = s.labels.ptr<int>(r);
+      for (int c = rx0; c < rx1; ++c) {
+        const std::size_t i = static_cast<std::size_t>(r) * w + c;
+        const bool inside = inGroup(row[c]);
+        // Unknown: other target pixels, and pixels the arm changed (it may hide the target).
+        if (!inside && (stages_.target[i] ||
+                        differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold)) {
+          continue;
+        }
+        s.known.push_back({{c + 0.5, r + 0.5}, inside ? 1.0 : 0.0});
+      }
+    }
+  };
+  collectKnown(kUprightPad);
+  Fit upright = fitUpright(frame.view, centroid);
+  Fit best = upright;
+  bool ambiguous = false;
+  // A lying cylinder covers about twice an upright one's area; try it when the blob is
+  // larger than an upright outline or the upright outline does not fit.
+  const bool try_lying = m0 > 1.3 * upright.outline.area() ||
+                         upright.inconsistency > 0.5 * config_.max_inconsistency ||
+                         (upright.visible < 0.9 && !flat_cap);
+  if (try_lying) {
+    // A lying cylinder partly under the arm may reach half its length beyond the blob.
+    collectKnown(static_cast<int>(std::ceil(0.5 * group_radius)) + kUprightPad);
+    Fit lying = fitLying(frame.view, centroid, image_angle);
+    if (lying.inconsistency < upright.inconsistency) best = lying;
+    // Part of the blob under the arm: both shapes may explain what is visible.
+    ambiguous =
+        upright.inconsistency <= config_.max_inconsistency &&
+        lying.inconsistency <= config_.max_inconsistency &&
+        (upright.pose.centre - lying.pose.centre).head<2>().norm() > config_.max_uncertainty;
+  }
+  stages_.outline = best.outline;
+  out.position = best.pose.centre;
+  out.pixel = frame.view.project(best.pose.centre).value_or(centroid);
+  out.lying = best.lying;
+  out.yaw = best.yaw;
+  out.visible_fraction = best.visible;
+  out.uncertainty = best.uncertainty;
+  if (best.visible < config_.min_visible_fraction) {
+    out.status = ExtractionStatus::kMostlyHidden;
+    out.why = "only " + std::to_string(std::lround(100 * best.visible)) +
+              " % of the cylinder's outline is visible";
+  } else if (ambiguous) {
+    out.status = ExtractionStatus::kUncertain;
+    out.why = "an upright and a lying cylinder both fit what the arm leaves visible";
+  } else if (best.uncertainty > config_.max_uncertainty) {
+    out.status = ExtractionStatus::kUncertain;
+    out.why = "the visible part leaves the position open by " +
+              std::to_string(std::lround(1e3 * best.uncertainty)) + " mm";
+  } else if (best.inconsistency > config_.max_inconsistency) {
+    out.status = ExtractionStatus::kNotACylinder;
+    out.why = "the blob does not fit an upright or lying cylinder (" +
+              std::to_string(std::lround(100 * best.inconsistency)) +
+              " % of its outline's pixels disagree)";
+  } else {
+    out.status = ExtractionStatus::kFound;
+  }
+  return out;
+}
+
+ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
+                                                       const Eigen::Vector2d& centroid) {
+  Scratch& s = *scratch_;
+  Fit fit;
+  const auto start = view.unproject(centroid, geometry_.uprightCentreZ());
+  if (!start) return fit;
+  Eigen::Vector2d xy = start->head<2>();
+  // The outline's shape changes slowly with its place: fit a shift of the outline in the
+  // image, move the cylinder by it, project again.
+  for (int outer = 0; outer < 4; ++outer) {
+    fit.pose = uprightAt(geometry_, xy.x(), xy.y());
+    if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
+    Eigen::Vector2d shift = outer == 0 ? fitShift(fit.outline, s.known) : Eigen::Vector2d::Zero();
+    if (s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
+      shift = feasibleCentre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, s.region,
+                             s.tmp);
+    }
+    const Eigen::Matrix2d jac = imageJacobian(view, fit.pose.centre);
+    xy += jac.partialPivLu().solve(shift);
+    fit.uncertainty = regionReach(s.region, jac);
+    if (shift.norm() < 0.01) break;  // a tenth of a millimetre
+  }
+  fit.pose = uprightAt(geometry_, xy.x(), xy.y());
+  if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
+  score(fit, s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap) ? &s.cap : nullptr);
+  return fit;
+}
+
+ClassicalExtractor::Fit ClassicalExtractor::fitLying(const CameraView& view,
+                                                     const Eigen::Vector2d& centroid,
+                                                     double image_angle) {
+  Scratch& s = *scratch_;
+  Fit fit;
+  fit.lying = true;
+  const double z = geometry_.lyingCentreZ();
+  const auto c = view.unproject(centroid, z);
+  const auto d =
+      view.unproject(centroid + Eigen::Vector2d(std::cos(image_angle), std::sin(image_angle)), z);
+  if (!c || !d) return fit;
+  Eigen::Vector3d p(c->x(), c->y(), std::atan2(d->y() - c->y(), d->x() - c->x()));
+  const auto project = [&](const Eigen::Vector3d& q, ConvexPolygon* poly) {
+    return s.projector.project(view, geometry_, lyingAt(geometry_, q.x(), q.y(), q.z()), poly);
+  };
+  // Gauss-Newton on (x, y, yaw) with a forward-difference Jacobian.
+  const Eigen::Vector3d h(2e-4, 2e-4, 2e-3);
+  Eigen::MatrixXd jac;
+  for (int it = 0; it < 12; ++it) {
+    if (!project(p, &s.poly)) return fit;
+    residuals(s.poly, s.residual);
+    const auto m = static_cast<Eigen::Index>(s.residual.size());
+    jac.resize(m, 3);
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d q = p;
+      q[k] += h[k];
+      if (!project(q, &s.poly)) return fit;
+      residuals(s.poly, s.residual_step);
+      for (Eigen::Index i = 0; i < m; ++i) jac(i, k) = (s.residual_step[i] - s.residual[i]) / h[k];
+    }
+    const Eigen::Map<const Eigen::VectorXd> r(s.residual.data(), m);
+    Eigen::Matrix3d a = jac.transpose() * jac;
+    a.diagonal() += 1e-3 * a.diagonal().cwiseMax(1e-9);
+    Eigen::Vector3d step = -a.ldlt().solve(jac.transpose() * r);
+    if (!step.allFinite()) break;
+    const double len = step.head<2>().norm();
+    if (len > 0.01) step *= 0.01 / len;  // at most a centimetre per step
+    p += step;
+    if (len < 1e-5 && std::abs(step.z()) < 1e-4) break;
+  }
+  if (!project(p, &fit.outline)) return fit;
+  const Eigen::Vector3d centre(p.x(), p.y(), z);
+  const Eigen::Vector2d shift =
+      feasibleCentre({{&fit.outline, &s.known}}, Eigen::Vector2d::Zero(), s.region, s.tmp);
+  const Eigen::Matrix2d centre_jac = imageJacobian(view, centre);
+  p.head<2>() += centre_jac.partialPivLu().solve(shift);
+  fit.uncertainty = regionReach(s.region, centre_jac);
+  fit.yaw = std::remainder(p.z(), std::numbers::pi);  // a cylinder's axis has no direction
+  fit.pose = lyingAt(geometry_, p.x(), p.y(), fit.yaw);
+  if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
+  score(fit, nullptr);
+  return fit;
+}
+
+void ClassicalExtractor::residuals(const ConvexPolygon& outline, std::vector<double>& r) const {
+  const auto& known = scratch_->known;
+  r.resize(known.size());
+  for (std::size_t i = 0; i < known.size(); ++i) {
+    const double cov =
+        nearBox(outline, known[i].uv, 1.0) ? coverage(outline.signedDistance(known[i].uv)) : 0.0;
+    r[i] = cov - known[i].inside;
+  }
+}
+
+void ClassicalExtractor::score(Fit& fit, const ConvexPolygon* cap) const {
+  int contradicted = 0;
+  double seen = 0;
+  double perimeter = fit.outline.perimeter();
+  if (cap) {
+    // An upright cylinder's bright pixels are its cap: they must fill the cap's outline.
+    for (const KnownPixel& k : scratch_->known_cap) {
+      contradicted += (cap->signedDistance(k.uv) < 0) != (k.inside > 0.5);
+    }
+    perimeter += cap->perimeter();
+  }
+  for (const KnownPixel& k : scratch_->known) {
+    const bool labelled_inside = k.inside > 0.5;
+    if (!nearBox(fit.outline, k.uv, 1.0)) {
+      contradicted += labelled_inside;
+      continue;
+    }
+    const double sd = fit.outline.signedDistance(k.uv);
+    contradicted += (sd < 0) != labelled_inside;
+    seen += coverage(sd);
+  }
+  fit.inconsistency = contradicted / std::max(1.0, perimeter);
+  fit.visible = std::min(1.0, seen / std::max(1e-9, fit.outline.area()));
+}
+
+Extraction ClassicalExtractor::extractWithStages(const Frame& frame, ClassicalStages* stages) {
+  Extraction e = extract(frame);
+  *stages = stages_;
+  computeMasks(frame, background_.mean(), config_, *stages);
+  return e;
+}
+
+}  // namespace reach::vision

@@ -1,0 +1,248 @@
+#include "reach/vision/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "reach/common/atomic_file.h"
+#include "reach/common/png.h"
+
+namespace reach::vision {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kIndex = "index.csv";
+constexpr const char* kMeta = "meta.json";
+constexpr int kFormatVersion = 1;
+constexpr const char* kHeader =
+    "file,seed,target_x,target_y,target_z,axis_x,axis_y,axis_z,lying,arm_moved,"
+    "q1,q2,q3,q4,q5,q6,visible_fraction";
+constexpr int kColumns = 17;
+
+json viewJson(const CameraView& v) {
+  json rot = json::array();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) rot.push_back(v.world_from_camera.linear()(r, c));
+  const Eigen::Vector3d t = v.world_from_camera.translation();
+  return {{"width", v.width},
+          {"height", v.height},
+          {"fx", v.intrinsics.fx},
+          {"fy", v.intrinsics.fy},
+          {"cx", v.intrinsics.cx},
+          {"cy", v.intrinsics.cy},
+          {"position", {t.x(), t.y(), t.z()}},
+          {"rotation", rot}};
+}
+
+CameraView viewFrom(const json& j) {
+  CameraView v;
+  v.width = j.at("width").get<int>();
+  v.height = j.at("height").get<int>();
+  v.intrinsics = {j.at("fx").get<double>(), j.at("fy").get<double>(), j.at("cx").get<double>(),
+                  j.at("cy").get<double>()};
+  const auto& p = j.at("position");
+  const auto& r = j.at("rotation");
+  if (p.size() != 3 || r.size() != 9) throw std::runtime_error("camera position/rotation sizes");
+  v.world_from_camera.translation() =
+      Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  for (int i = 0; i < 9; ++i) v.world_from_camera.linear()(i / 3, i % 3) = r[i].get<double>();
+  v.validate();
+  return v;
+}
+
+std::string row(const FrameLabel& l) {
+  std::ostringstream s;
+  s.precision(17);
+  s << l.file << ',' << l.seed << ',' << l.target.x() << ',' << l.target.y() << ',' << l.target.z()
+    << ',' << l.axis.x() << ',' << l.axis.y() << ',' << l.axis.z() << ',' << (l.lying ? 1 : 0)
+    << ',' << (l.arm_moved ? 1 : 0);
+  for (double q : l.q) s << ',' << q;
+  s << ',' << l.visible_fraction << '\n';
+  return s.str();
+}
+
+FrameLabel parseRow(const std::string& line, const std::string& where) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  if (static_cast<int>(cells.size()) != kColumns) {
+    throw std::runtime_error(where + ": " + std::to_string(cells.size()) + " columns, expected " +
+                             std::to_string(kColumns));
+  }
+  const auto number = [&](int c) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(cells[c], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != cells[c].size() || !std::isfinite(v)) {
+      throw std::runtime_error(where + ": column " + std::to_string(c + 1) + " ('" + cells[c] +
+                               "') is not a finite number");
+    }
+    return v;
+  };
+  FrameLabel l;
+  l.file = cells[0];
+  if (l.file.empty() || l.file.find("..") != std::string::npos || l.file.front() == '/') {
+    throw std::runtime_error(where + ": frame file '" + l.file +
+                             "' must be a path inside the data set");
+  }
+  try {
+    std::size_t used = 0;
+    l.seed = std::stoull(cells[1], &used);
+    if (used != cells[1].size()) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw std::runtime_error(where + ": seed '" + cells[1] + "' is not an unsigned integer");
+  }
+  l.target = {number(2), number(3), number(4)};
+  l.axis = {number(5), number(6), number(7)};
+  l.lying = number(8) != 0;
+  l.arm_moved = number(9) != 0;
+  for (int j = 0; j < 6; ++j) l.q[j] = number(10 + j);
+  l.visible_fraction = number(16);
+  return l;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + p.string());
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+std::string frameFileName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06zu.png", index);
+  return name;
+}
+
+Dataset Dataset::open(const std::string& dir) {
+  Dataset d;
+  d.dir_ = dir;
+  const fs::path meta_path = fs::path(dir) / kMeta;
+  const fs::path index_path = fs::path(dir) / kIndex;
+  if (!fs::exists(meta_path) || !fs::exists(index_path)) {
+    throw std::runtime_error(dir + " is not a data set (no " + std::string(kMeta) + " and " +
+                             kIndex + "; record one with reach-vision dataset)");
+  }
+  try {
+    const json meta = json::parse(slurp(meta_path));
+    if (meta.at("format").get<int>() != kFormatVersion) {
+      throw std::runtime_error("format " + std::to_string(meta.at("format").get<int>()) +
+                               ", this build reads " + std::to_string(kFormatVersion));
+    }
+    d.info_.view = viewFrom(meta.at("camera"));
+    const json& g = meta.at("cylinder");
+    d.info_.geometry = {g.at("radius").get<double>(), g.at("length").get<double>(),
+                        g.at("table_z").get<double>()};
+    d.info_.arm = meta.at("arm").get<std::string>();
+    d.info_.cylinder = meta.at("cylinder_body").get<std::string>();
+    d.info_.on_side_fraction = meta.at("on_side_fraction").get<double>();
+    d.info_.seed = meta.at("seed").get<std::uint64_t>();
+    d.info_.server_version = meta.value("server_version", "");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(meta_path.string() + ": " + e.what());
+  }
+  std::ifstream in(index_path);
+  std::string line;
+  if (!std::getline(in, line) || line != kHeader) {
+    throw std::runtime_error(index_path.string() + ":1: not the expected header (" + kHeader + ")");
+  }
+  for (int n = 2; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    d.labels_.push_back(parseRow(line, index_path.string() + ":" + std::to_string(n)));
+  }
+  return d;
+}
+
+Frame Dataset::loadFrame(const std::string& path) const {
+  png::RgbImage image;
+  try {
+    image = png::readFile(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(e.what());
+  }
+  if (image.width != info_.view.width || image.height != info_.view.height) {
+    throw std::runtime_error(path + ": " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + " pixels, the camera has " +
+                             std::to_string(info_.view.width) + "x" +
+                             std::to_string(info_.view.height));
+  }
+  return {info_.view, std::move(image.rgb)};
+}
+
+Frame Dataset::frame(std::size_t i) const {
+  return loadFrame((fs::path(dir_) / labels_.at(i).file).string());
+}
+
+std::vector<std::string> Dataset::backgroundFiles() const {
+  std::vector<std::string> out;
+  const fs::path bg = fs::path(dir_) / "background";
+  if (!fs::is_directory(bg)) return out;
+  for (const auto& e : fs::directory_iterator(bg)) {
+    if (e.path().extension() == ".png") out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+DatasetWriter::DatasetWriter(std::string dir, DatasetInfo info)
+    : dir_(std::move(dir)), info_(std::move(info)) {
+  if (fs::exists(fs::path(dir_) / kIndex) || fs::exists(fs::path(dir_) / kMeta)) {
+    throw std::runtime_error(dir_ + " already holds a data set; choose another folder");
+  }
+  fs::create_directories(fs::path(dir_) / "frames");
+}
+
+void DatasetWriter::addFrame(std::size_t index, FrameLabel label, const std::string& png) {
+  label.file = "frames/" + frameFileName(index);
+  writeFileAtomically(fs::path(dir_) / label.file, png, /*durable=*/false);
+  std::lock_guard lock(mu_);
+  if (labels_.size() <= index) {
+    labels_.resize(index + 1);
+    present_.resize(index + 1, 0);
+  }
+  labels_[index] = std::move(label);
+  present_[index] = 1;
+}
+
+void DatasetWriter::addBackground(std::size_t index, const std::string& png) {
+  writeFileAtomically(fs::path(dir_) / "background" / frameFileName(index), png, false);
+  std::lock_guard lock(mu_);
+  ++backgrounds_;
+}
+
+void DatasetWriter::finish() {
+  std::lock_guard lock(mu_);
+  std::string index = std::string(kHeader) + "\n";
+  for (std::size_t i = 0; i < labels_.size(); ++i) {
+    if (!present_[i]) throw std::logic_error("data set frame " + std::to_string(i) + " missing");
+    index += row(labels_[i]);
+  }
+  const CylinderGeometry& g = info_.geometry;
+  const json meta = {
+      {"format", kFormatVersion},
+      {"camera", viewJson(info_.view)},
+      {"cylinder", {{"radius", g.radius}, {"length", g.length}, {"table_z", g.table_z}}},
+      {"arm", info_.arm},
+      {"cylinder_body", info_.cylinder},
+      {"on_side_fraction", info_.on_side_fraction},
+      {"seed", info_.seed},
+      {"frames", labels_.size()},
+      {"background_frames", backgrounds_},
+      {"server_version", info_.server_version}};
+  writeFileAtomically(fs::path(dir_) / kIndex, index);
+  writeFileAtomically(fs::path(dir_) / kMeta, meta.dump(2) + "\n");
+}
+
+}  // namespace reach::vision
