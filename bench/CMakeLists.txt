@@ -1,4 +1,4 @@
-foreach(dir sim render service rl)
+foreach(dir sim render service nn rl vision)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -16,6 +16,8 @@ COPY proto /src/proto
 COPY common /src/common
 COPY sim_server /src/sim_server
 COPY tools /src/tools
+COPY nn /src/nn
+COPY vision /src/vision
 COPY rl_client /src/rl_client
 COPY robots /src/robots
 ARG JOBS=2
@@ -33,7 +35,7 @@ FROM ${BASE} AS runtime
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 \
-      libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 \
+      libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 libpng16-16 \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --user-group --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin reach

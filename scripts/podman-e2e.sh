@@ -97,7 +97,7 @@ trap cleanup EXIT
 snapshot_context() {
   local ctx="$tmp/context"
   mkdir -p "$ctx"
-  (cd "$root" && cp -a .dockerignore CMakeLists.txt scripts proto common sim_server tools \
+  (cd "$root" && cp -a .dockerignore CMakeLists.txt scripts proto common sim_server tools nn vision \
     rl_client robots docker "$ctx/")
   echo "$ctx"
 }

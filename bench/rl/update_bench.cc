@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
+#include "reach/nn/simd_dispatch.h"
 #include "reach/rl/sac.h"
-#include "reach/rl/simd_dispatch.h"
 #include "reach/rl/td3.h"
 
 namespace reach::rl {
@@ -53,7 +53,7 @@ void BM_Update(benchmark::State& state) {
   state.counters["updates_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(std::string(terminal ? "terminal " : "nonterminal ") +
-                 simd::pathName(simd::activePath()));
+                 nn::simd::pathName(nn::simd::activePath()));
 }
 
 void args(benchmark::internal::Benchmark* b) {

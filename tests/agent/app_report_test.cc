@@ -31,10 +31,10 @@ TEST(RollingStats, KeepsTheLastWindow) {
   r.add(true, 5.0);
   EXPECT_DOUBLE_EQ(r.successRate(), 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(r.meanDistance(), 10.0 / 3.0);
-  rl::BinaryWriter w;
+  nn::BinaryWriter w;
   r.save(w);
   RollingStats back(1);
-  rl::BinaryReader rd(w.bytes());
+  nn::BinaryReader rd(w.bytes());
   back.load(rd);
   EXPECT_EQ(back.size(), 3);
   EXPECT_DOUBLE_EQ(back.meanDistance(), 10.0 / 3.0);

@@ -1,18 +1,16 @@
 add_executable(rl_test
-  gradient_test.cc
-  kernel_test.cc
   local_refiner_test.cc
-  optimizer_io_test.cc
   replay_her_test.cc
   reward_normalizer_test.cc
+  squashed_gaussian_test.cc
   algorithm_test.cc
   curriculum_test.cc
   critic_ensemble_test.cc
   dropped_episode_test.cc
   training_options_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
-gtest_discover_tests(rl_test DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(rl_test PROPERTIES LABELS rl DISCOVERY_TIMEOUT 30)
 # Again on the portable kernels: by default the float networks take the AVX2 path where the
 # CPU has it, so the Eigen fallback would otherwise go untested on such machines.
-gtest_discover_tests(rl_test TEST_PREFIX "generic." PROPERTIES ENVIRONMENT "REACH_SIMD=generic"
-                     DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(rl_test TEST_PREFIX "generic."
+                     PROPERTIES ENVIRONMENT "REACH_SIMD=generic" LABELS rl DISCOVERY_TIMEOUT 30)

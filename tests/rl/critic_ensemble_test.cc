@@ -24,8 +24,8 @@ CriticEnsemble makeEnsemble(int count, std::uint64_t seed) {
 }
 
 // Q(s, a) of a copy of net, so the ensemble's own buffers are not touched.
-MatR evaluate(const Mlp<Real>& net, const MatR& s, const MatR& a) {
-  Mlp<Real> q = net;
+MatR evaluate(const nn::Mlp<Real>& net, const MatR& s, const MatR& a) {
+  nn::Mlp<Real> q = net;
   const int b = static_cast<int>(s.cols());
   q.input(b).topRows(kState) = s;
   q.input(b).bottomRows(kAction) = a;
@@ -88,8 +88,8 @@ TEST(CriticEnsemble, FitRegressesEveryCriticOntoTheTargets) {
 }
 
 // d(-mean_j Q(s_j, a_j)) / da of a copy of net, every sample.
-MatR actionGrad(const Mlp<Real>& net, const MatR& s, const MatR& a) {
-  Mlp<Real> q = net;
+MatR actionGrad(const nn::Mlp<Real>& net, const MatR& s, const MatR& a) {
+  nn::Mlp<Real> q = net;
   const int b = static_cast<int>(s.cols());
   q.input(b).topRows(kState) = s;
   q.input(b).bottomRows(kAction) = a;
@@ -144,11 +144,11 @@ TEST(CriticEnsemble, CheckpointRestoresCriticsTargetsAndOptimiserState) {
   const Data d = randomData(12);
   for (int i = 0; i < 5; ++i) a.fit(d.s, d.a, d.y, kBatch);
   a.polyak(0.5);
-  BinaryWriter w;
+  nn::BinaryWriter w;
   a.save(w);
 
   CriticEnsemble b = makeEnsemble(2, 99);
-  BinaryReader r(w.bytes());
+  nn::BinaryReader r(w.bytes());
   b.load(r);
   EXPECT_TRUE(r.atEnd());
   EXPECT_EQ(minTarget(b, d.s, d.a), minTarget(a, d.s, d.a));

@@ -27,9 +27,9 @@ TEST(ConsecutiveSuccessScheduler, LowersAfterAStreakWithLargeThenSmallSteps) {
 TEST(ConsecutiveSuccessScheduler, StateRoundTrips) {
   ConsecutiveSuccessScheduler a, b;
   for (int i = 0; i < 20; ++i) a.record(true);
-  BinaryWriter w;
+  nn::BinaryWriter w;
   a.save(w);
-  BinaryReader r(w.bytes());
+  nn::BinaryReader r(w.bytes());
   b.load(r);
   EXPECT_EQ(a.threshold(), b.threshold());
   EXPECT_EQ(a.streak(), 5);
@@ -46,10 +46,10 @@ TEST(EvaluationScheduler, AsksEveryKStepsAndLowersAtTheTargetRate) {
   EXPECT_TRUE(s.evaluationDue(2000));
   EXPECT_TRUE(s.report(2000, 0.95));
   EXPECT_NEAR(s.threshold(), 0.18, 1e-12);
-  BinaryWriter w;
+  nn::BinaryWriter w;
   s.save(w);
   EvaluationScheduler t({}, 1000, 100, 0.95);
-  BinaryReader r(w.bytes());
+  nn::BinaryReader r(w.bytes());
   t.load(r);
   EXPECT_FALSE(t.evaluationDue(2500));
   EXPECT_EQ(t.threshold(), s.threshold());

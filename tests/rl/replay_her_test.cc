@@ -56,9 +56,9 @@ TEST(ReplayBuffer, SamplesUniformly) {
 TEST(ReplayBuffer, SaveLoadRestoresContents) {
   ReplayBuffer a(kDims, 7), b(kDims, 7);
   for (int id = 0; id < 4; ++id) a.addEpisode(makeEpisode(id, 3));
-  BinaryWriter w;
+  nn::BinaryWriter w;
   a.save(w);
-  BinaryReader r(w.bytes());
+  nn::BinaryReader r(w.bytes());
   b.load(r);
   EXPECT_EQ(a.obs, b.obs);
   EXPECT_EQ(a.validCount(), b.validCount());

@@ -73,10 +73,10 @@ TEST(Normalizer, ClipsAndRoundTrips) {
   n.normalize(far, out);
   EXPECT_FLOAT_EQ(out(0, 0), 2.0f);
   EXPECT_FLOAT_EQ(out(0, 1), -2.0f);
-  BinaryWriter w;
+  nn::BinaryWriter w;
   n.save(w);
   Normalizer m(1);
-  BinaryReader r(w.bytes());
+  nn::BinaryReader r(w.bytes());
   m.load(r);
   MatR probe(1, 1), a(1, 1), b(1, 1);
   probe << 0.8f;

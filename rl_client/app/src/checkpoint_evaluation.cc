@@ -14,7 +14,7 @@
 #include "reach/agent/trainer.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/atomic_file.h"
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace fs = std::filesystem;
 
@@ -82,7 +82,7 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
   if (!located) throw std::runtime_error("no checkpoint (MANIFEST.json) in " + dir);
   const auto files = CheckpointDir(*located).latest();
   if (!files) throw std::runtime_error("no checkpoint in " + *located);
-  const std::string yaml = rl::loadBytes(files->config);
+  const std::string yaml = nn::loadBytes(files->config);
   // The override goes through the parser like --set, so the config checks still apply.
   std::vector<std::string> sets;
   if (o.refine_iterations) {

@@ -36,14 +36,14 @@ bool Curriculum::reportEvaluation(std::int64_t env_steps, double success_rate) {
   return evaluation_ ? evaluation_->report(env_steps, success_rate) : false;
 }
 
-void Curriculum::save(rl::BinaryWriter& w) const {
+void Curriculum::save(nn::BinaryWriter& w) const {
   w.tag("curriculum");
   w.pod(static_cast<std::int32_t>(type_));
   if (consecutive_) consecutive_->save(w);
   if (evaluation_) evaluation_->save(w);
 }
 
-void Curriculum::load(rl::BinaryReader& r) {
+void Curriculum::load(nn::BinaryReader& r) {
   r.expectTag("curriculum");
   if (r.pod<std::int32_t>() != static_cast<std::int32_t>(type_)) {
     throw std::runtime_error("checkpoint: the curriculum type differs from the config's");

@@ -21,7 +21,7 @@
 #include "reach/common/atomic_file.h"
 #include "reach/common/child_process.h"
 #include "reach/common/rpc_security.h"
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace {
 
@@ -131,7 +131,7 @@ std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::s
   if (t.resume && t.config.empty()) {
     const auto files = reach::agent::CheckpointDir(reach::agent::checkpointDirOf(out)).latest();
     if (!files) throw std::runtime_error("--resume: no checkpoint under " + out);
-    yaml = reach::rl::loadBytes(files->config);
+    yaml = reach::nn::loadBytes(files->config);
   } else {
     yaml = reach::agent::readTextFile(t.config);
   }

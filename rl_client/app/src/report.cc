@@ -11,7 +11,7 @@
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/trainer.h"
 #include "reach/agent/training_metrics.h"
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace fs = std::filesystem;
 
@@ -68,7 +68,7 @@ struct EvalFile {
 };
 
 EvalFile readEvalJson(const fs::path& path) {
-  const nlohmann::json j = nlohmann::json::parse(rl::loadBytes(path.string()));
+  const nlohmann::json j = nlohmann::json::parse(nn::loadBytes(path.string()));
   EvalFile e;
   e.algorithm = j.at("algorithm").get<std::string>();
   e.joints = j.at("joints").get<std::string>();
@@ -103,7 +103,7 @@ ExperimentConfig savedConfig(const fs::path& seed_dir) {
   if (!dir) throw std::runtime_error("no checkpoint with the run's config");
   const auto files = CheckpointDir(*dir).latest();
   if (!files) throw std::runtime_error("no complete checkpoint with the run's config");
-  return parseExperimentConfig(rl::loadBytes(files->config));
+  return parseExperimentConfig(nn::loadBytes(files->config));
 }
 
 struct SeedDir {

@@ -12,7 +12,7 @@
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/rng.h"
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace reach::agent {
 namespace {
@@ -30,7 +30,7 @@ struct RunState {
 
 std::string saveState(const RunState& s, const Curriculum& curriculum,
                       const RollingStats& rolling) {
-  rl::BinaryWriter w;
+  nn::BinaryWriter w;
   w.tag("reach-agent-state");
   w.pod(kStateVersion);
   w.pod(static_cast<std::int32_t>(s.counters.stage));
@@ -45,7 +45,7 @@ std::string saveState(const RunState& s, const Curriculum& curriculum,
 
 void loadState(const std::string& bytes, RunState& s, Curriculum& curriculum,
                RollingStats& rolling) {
-  rl::BinaryReader r(bytes);
+  nn::BinaryReader r(bytes);
   r.expectTag("reach-agent-state");
   if (r.pod<std::uint32_t>() != kStateVersion) throw std::runtime_error("state: bad version");
   s.counters.stage = r.pod<std::int32_t>();
@@ -121,7 +121,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
   if (o.resume) {
     const auto files = checkpoints.latest();
     if (!files) throw std::runtime_error("--resume: no checkpoint in " + checkpoints.dir());
-    loadState(rl::loadBytes(files->state), st, *curriculum, rolling);
+    loadState(nn::loadBytes(files->state), st, *curriculum, rolling);
     stage_envs = makeStageEnvs(c, st.counters.stage, envs);
     agent =
         makeAgent(c, stage_envs->train->spec(), envs.goalOffsetInObs(), curriculum->threshold());

@@ -28,7 +28,7 @@ double RollingStats::meanDistance() const {
   return distance_.empty() ? 0.0 : distance_sum_ / distance_.size();
 }
 
-void RollingStats::save(rl::BinaryWriter& w) const {
+void RollingStats::save(nn::BinaryWriter& w) const {
   w.tag("rolling-stats");
   w.pod(static_cast<std::int32_t>(window_));
   w.pod(static_cast<std::int32_t>(success_.size()));
@@ -38,7 +38,7 @@ void RollingStats::save(rl::BinaryWriter& w) const {
   }
 }
 
-void RollingStats::load(rl::BinaryReader& r) {
+void RollingStats::load(nn::BinaryReader& r) {
   r.expectTag("rolling-stats");
   window_ = r.pod<std::int32_t>();
   const int n = r.pod<std::int32_t>();

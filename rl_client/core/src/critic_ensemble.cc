@@ -10,12 +10,12 @@ CriticEnsemble::CriticEnsemble(int count, int state_dim, int action_dim,
       action_dim_(action_dim),
       min_q_(MatR::Zero(1, max_batch)),
       d_action_(MatR::Zero(action_dim, max_batch)) {
-  const std::vector<int> widths = mlpWidths(state_dim + action_dim, hidden, 1);
+  const std::vector<int> widths = nn::mlpWidths(state_dim + action_dim, hidden, 1);
   critics_.reserve(count);
   opts_.reserve(count);
   for (int i = 0; i < count; ++i) {
-    critics_.emplace_back(widths, Activation::kRelu, Activation::kIdentity, max_batch);
-    opts_.emplace_back(critics_.back().params(), AdamConfig{.lr = lr});
+    critics_.emplace_back(widths, nn::Activation::kRelu, nn::Activation::kIdentity, max_batch);
+    opts_.emplace_back(critics_.back().params(), nn::AdamConfig{.lr = lr});
   }
   targets_ = critics_;
 }
@@ -44,7 +44,7 @@ void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>
                          const VecR& y, int b) {
   const Real scale = Real(2) / static_cast<Real>(b);
   for (int i = 0; i < size(); ++i) {
-    Mlp<Real>& q = critics_[i];
+    nn::Mlp<Real>& q = critics_[i];
     evaluate(q, state, action);
     q.gradOutput(b) = scale * (q.output(b) - y.head(b).transpose());
     q.zeroGrad();
@@ -53,7 +53,7 @@ void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>
   }
 }
 
-void CriticEnsemble::evaluate(Mlp<Real>& q, const ConstMatRef<Real>& state,
+void CriticEnsemble::evaluate(nn::Mlp<Real>& q, const ConstMatRef<Real>& state,
                               const ConstMatRef<Real>& action) const {
   const int b = static_cast<int>(state.cols());
   q.input(b).topRows(state_dim_) = state;
@@ -64,7 +64,7 @@ void CriticEnsemble::evaluate(Mlp<Real>& q, const ConstMatRef<Real>& state,
 ConstMatRef<Real> CriticEnsemble::firstActionGrad(const ConstMatRef<Real>& state,
                                                   const ConstMatRef<Real>& action) {
   const int b = static_cast<int>(state.cols());
-  Mlp<Real>& q = critics_[0];
+  nn::Mlp<Real>& q = critics_[0];
   evaluate(q, state, action);
   q.gradOutput(b).setConstant(Real(-1) / static_cast<Real>(b));
   q.backward(b, false, true);
@@ -103,7 +103,7 @@ void CriticEnsemble::polyak(Real tau) {
   for (int i = 0; i < size(); ++i) targets_[i].polyakFrom(critics_[i], tau);
 }
 
-void CriticEnsemble::save(BinaryWriter& w) const {
+void CriticEnsemble::save(nn::BinaryWriter& w) const {
   for (int i = 0; i < size(); ++i) {
     critics_[i].save(w);
     targets_[i].save(w);
@@ -111,7 +111,7 @@ void CriticEnsemble::save(BinaryWriter& w) const {
   }
 }
 
-void CriticEnsemble::load(BinaryReader& r) {
+void CriticEnsemble::load(nn::BinaryReader& r) {
   for (int i = 0; i < size(); ++i) {
     critics_[i].load(r);
     targets_[i].load(r);
@@ -119,7 +119,7 @@ void CriticEnsemble::load(BinaryReader& r) {
   }
 }
 
-void CriticEnsemble::appendNetworks(std::vector<const Mlp<Real>*>& nets) const {
+void CriticEnsemble::appendNetworks(std::vector<const nn::Mlp<Real>*>& nets) const {
   for (int i = 0; i < size(); ++i) {
     nets.push_back(&critics_[i]);
     nets.push_back(&targets_[i]);

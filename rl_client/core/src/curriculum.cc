@@ -21,13 +21,13 @@ bool ConsecutiveSuccessScheduler::record(bool success) {
   return true;
 }
 
-void ConsecutiveSuccessScheduler::save(BinaryWriter& w) const {
+void ConsecutiveSuccessScheduler::save(nn::BinaryWriter& w) const {
   w.tag("consecutive-success-scheduler");
   w.pod(threshold_);
   w.pod(streak_);
 }
 
-void ConsecutiveSuccessScheduler::load(BinaryReader& r) {
+void ConsecutiveSuccessScheduler::load(nn::BinaryReader& r) {
   r.expectTag("consecutive-success-scheduler");
   threshold_ = r.pod<double>();
   streak_ = r.pod<int>();
@@ -52,13 +52,13 @@ bool EvaluationScheduler::report(std::int64_t env_steps, double success_rate) {
   return true;
 }
 
-void EvaluationScheduler::save(BinaryWriter& w) const {
+void EvaluationScheduler::save(nn::BinaryWriter& w) const {
   w.tag("evaluation-scheduler");
   w.pod(threshold_);
   w.pod(last_eval_);
 }
 
-void EvaluationScheduler::load(BinaryReader& r) {
+void EvaluationScheduler::load(nn::BinaryReader& r) {
   r.expectTag("evaluation-scheduler");
   threshold_ = r.pod<double>();
   last_eval_ = r.pod<std::int64_t>();

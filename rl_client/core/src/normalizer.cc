@@ -39,7 +39,7 @@ void Normalizer::normalize(const ConstMatRef<Real>& x, MatRef<Real> out) const {
   out = ((x.colwise() - shift_).array().colwise() * scale_.array()).cwiseMax(-c).cwiseMin(c);
 }
 
-void Normalizer::save(BinaryWriter& w) const {
+void Normalizer::save(nn::BinaryWriter& w) const {
   w.tag("normalizer");
   w.pod(static_cast<std::int32_t>(dim()));
   w.pod(count_);
@@ -49,7 +49,7 @@ void Normalizer::save(BinaryWriter& w) const {
   w.vector(m2_);
 }
 
-void Normalizer::load(BinaryReader& r) {
+void Normalizer::load(nn::BinaryReader& r) {
   r.expectTag("normalizer");
   if (r.pod<std::int32_t>() != dim()) throw std::runtime_error("checkpoint: normaliser size");
   count_ = r.pod<double>();

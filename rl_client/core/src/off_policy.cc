@@ -280,7 +280,7 @@ EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
 }
 
 void OffPolicyAgent::save(const std::string& path, bool include_replay) const {
-  BinaryWriter w;
+  nn::BinaryWriter w;
   w.tag("reach-rl-checkpoint");
   w.pod(kCheckpointVersion);
   w.tag(name_);
@@ -298,11 +298,11 @@ void OffPolicyAgent::save(const std::string& path, bool include_replay) const {
   saveModel(w);
   w.pod(static_cast<std::uint8_t>(include_replay));
   if (include_replay) replay_.save(w);
-  saveBytes(path, w.bytes());
+  nn::saveBytes(path, w.bytes());
 }
 
 void OffPolicyAgent::load(const std::string& path) {
-  BinaryReader r(loadBytes(path));
+  nn::BinaryReader r(nn::loadBytes(path));
   r.expectTag("reach-rl-checkpoint");
   if (r.pod<std::uint32_t>() != kCheckpointVersion) {
     throw std::runtime_error("checkpoint: unsupported version");

@@ -98,7 +98,7 @@ void ReplayBuffer::addEpisode(const EpisodeBuffer& ep) {
   ++episodes_added_;
 }
 
-void ReplayBuffer::save(BinaryWriter& w) const {
+void ReplayBuffer::save(nn::BinaryWriter& w) const {
   w.tag("replay");
   w.pod(capacity_);
   w.pod(pos_);
@@ -115,7 +115,7 @@ void ReplayBuffer::save(BinaryWriter& w) const {
   }
 }
 
-void ReplayBuffer::load(BinaryReader& r) {
+void ReplayBuffer::load(nn::BinaryReader& r) {
   r.expectTag("replay");
   if (r.pod<int>() != capacity_) throw std::runtime_error("checkpoint: replay capacity differs");
   pos_ = r.pod<int>();

@@ -9,17 +9,17 @@ namespace reach::rl {
 
 Sac::Sac(const OffPolicyConfig& c)
     : OffPolicyAgent("sac", c),
-      actor_(mlpWidths(inputDim(), c.hidden, 2 * c.action_dim), Activation::kRelu,
-             Activation::kIdentity, std::max(c.batch_size, c.max_act_batch)),
+      actor_(nn::mlpWidths(inputDim(), c.hidden, 2 * c.action_dim), nn::Activation::kRelu,
+             nn::Activation::kIdentity, std::max(c.batch_size, c.max_act_batch)),
       critics_(2, criticStateDim(), c.action_dim, c.hidden, c.batch_size, c.critic_lr),
       average_(actor_, c.policy_average) {
   const int max_b = std::max(c.batch_size, c.max_act_batch);
   actor_.init(rng_);
   average_.reset(actor_);
-  actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});
+  actor_opt_ = nn::Adam<Real>(actor_.params(), {.lr = c.actor_lr});
   critics_.init(rng_);
   log_alpha_ = static_cast<Real>(std::log(c.fixed_alpha.value_or(c.initial_alpha)));
-  alpha_opt_ = Adam<Real>({{&log_alpha_, &log_alpha_grad_, 1}}, {.lr = c.alpha_lr});
+  alpha_opt_ = nn::Adam<Real>({{&log_alpha_, &log_alpha_grad_, 1}}, {.lr = c.alpha_lr});
   target_entropy_ = c.target_entropy.value_or(-static_cast<double>(c.action_dim));
   eps_ = MatR::Zero(c.action_dim, max_b);
   action_ = MatR::Zero(c.action_dim, max_b);
@@ -41,7 +41,7 @@ void Sac::drawNoise(int n) {
 void Sac::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) {
   const int n = static_cast<int>(input.cols());
   if (deterministic) {
-    Mlp<Real>& net = average_.deterministic(actor_);
+    nn::Mlp<Real>& net = average_.deterministic(actor_);
     net.forward(input);
     head_.mode<Real>(net.output(n), out);
     return;
@@ -129,7 +129,7 @@ void Sac::setLearningRates(double actor_lr, double critic_lr) {
   critics_.setLearningRate(critic_lr);
 }
 
-void Sac::saveModel(BinaryWriter& w) const {
+void Sac::saveModel(nn::BinaryWriter& w) const {
   w.tag("sac");
   actor_.save(w);
   average_.save(w);
@@ -139,7 +139,7 @@ void Sac::saveModel(BinaryWriter& w) const {
   alpha_opt_.save(w);
 }
 
-void Sac::loadModel(BinaryReader& r) {
+void Sac::loadModel(nn::BinaryReader& r) {
   r.expectTag("sac");
   actor_.load(r);
   average_.load(r);
@@ -149,8 +149,8 @@ void Sac::loadModel(BinaryReader& r) {
   alpha_opt_.load(r);
 }
 
-std::vector<const Mlp<Real>*> Sac::networks() const {
-  std::vector<const Mlp<Real>*> nets{&actor_};
+std::vector<const nn::Mlp<Real>*> Sac::networks() const {
+  std::vector<const nn::Mlp<Real>*> nets{&actor_};
   critics_.appendNetworks(nets);
   average_.appendNetworks(nets);
   return nets;

@@ -7,8 +7,8 @@ namespace reach::rl {
 
 Td3::Td3(const OffPolicyConfig& c)
     : OffPolicyAgent(c.twin_critics ? "td3" : "ddpg", c),
-      actor_(mlpWidths(inputDim(), c.hidden, c.action_dim), Activation::kRelu, Activation::kTanh,
-             std::max(c.batch_size, c.max_act_batch)),
+      actor_(nn::mlpWidths(inputDim(), c.hidden, c.action_dim), nn::Activation::kRelu,
+             nn::Activation::kTanh, std::max(c.batch_size, c.max_act_batch)),
       actor_target_(actor_),
       critics_(c.twin_critics ? 2 : 1, criticStateDim(), c.action_dim, c.hidden, c.batch_size,
                c.critic_lr),
@@ -22,14 +22,14 @@ Td3::Td3(const OffPolicyConfig& c)
   actor_.init(rng_);
   actor_target_.copyParamsFrom(actor_);
   average_.reset(actor_);
-  actor_opt_ = Adam<Real>(actor_.params(), {.lr = c.actor_lr});
+  actor_opt_ = nn::Adam<Real>(actor_.params(), {.lr = c.actor_lr});
   critics_.init(rng_);
 }
 
 void Td3::policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) {
   const int n = static_cast<int>(input.cols());
   if (deterministic) {
-    Mlp<Real>& net = average_.deterministic(actor_);
+    nn::Mlp<Real>& net = average_.deterministic(actor_);
     net.forward(input);
     out = net.output(n);
     return;
@@ -97,7 +97,7 @@ void Td3::setLearningRates(double actor_lr, double critic_lr) {
   critics_.setLearningRate(critic_lr);
 }
 
-void Td3::saveModel(BinaryWriter& w) const {
+void Td3::saveModel(nn::BinaryWriter& w) const {
   w.tag(name());
   actor_.save(w);
   actor_target_.save(w);
@@ -106,7 +106,7 @@ void Td3::saveModel(BinaryWriter& w) const {
   critics_.save(w);
 }
 
-void Td3::loadModel(BinaryReader& r) {
+void Td3::loadModel(nn::BinaryReader& r) {
   r.expectTag(name());
   actor_.load(r);
   actor_target_.load(r);
@@ -115,8 +115,8 @@ void Td3::loadModel(BinaryReader& r) {
   critics_.load(r);
 }
 
-std::vector<const Mlp<Real>*> Td3::networks() const {
-  std::vector<const Mlp<Real>*> nets{&actor_, &actor_target_};
+std::vector<const nn::Mlp<Real>*> Td3::networks() const {
+  std::vector<const nn::Mlp<Real>*> nets{&actor_, &actor_target_};
   critics_.appendNetworks(nets);
   average_.appendNetworks(nets);
   return nets;

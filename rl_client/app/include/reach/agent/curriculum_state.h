@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "reach/agent/experiment_config.h"
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 #include "reach/rl/curriculum.h"
 
 namespace reach::agent {
@@ -21,8 +21,8 @@ class Curriculum {
   int evaluationEpisodes() const;
   // The success rate of the evaluation made at env_steps; true when lowered.
   bool reportEvaluation(std::int64_t env_steps, double success_rate);
-  void save(rl::BinaryWriter& w) const;
-  void load(rl::BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
  private:
   CurriculumType type_;

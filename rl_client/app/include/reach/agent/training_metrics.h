@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace reach::agent {
 
@@ -19,8 +19,8 @@ class RollingStats {
   double successRate() const;
   double meanDistance() const;
   int size() const { return static_cast<int>(success_.size()); }
-  void save(rl::BinaryWriter& w) const;
-  void load(rl::BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
  private:
   int window_;

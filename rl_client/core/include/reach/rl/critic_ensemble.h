@@ -5,9 +5,10 @@
 #include <vector>
 
 #include "reach/common/rng.h"
-#include "reach/rl/adam.h"
-#include "reach/rl/binary_io.h"
-#include "reach/rl/mlp.h"
+#include "reach/nn/adam.h"
+#include "reach/nn/binary_io.h"
+#include "reach/nn/mlp.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 
@@ -28,7 +29,7 @@ class CriticEnsemble {
   void init(Rng& rng);
 
   int size() const { return static_cast<int>(critics_.size()); }
-  const Mlp<Real>& critic(int i) const { return critics_[i]; }
+  const nn::Mlp<Real>& critic(int i) const { return critics_[i]; }
 
   // The target networks' action input for n samples: write a' here, then call minTarget.
   auto targetAction(int n) { return targets_[0].input(n).bottomRows(action_dim_); }
@@ -54,19 +55,19 @@ class CriticEnsemble {
   // target_i = tau * critic_i + (1 - tau) * target_i.
   void polyak(Real tau);
 
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
   // Critic, then its target, for each critic in turn.
-  void appendNetworks(std::vector<const Mlp<Real>*>& nets) const;
+  void appendNetworks(std::vector<const nn::Mlp<Real>*>& nets) const;
 
  private:
   // Writes [state; action] into q's input and evaluates it.
-  void evaluate(Mlp<Real>& q, const ConstMatRef<Real>& state,
+  void evaluate(nn::Mlp<Real>& q, const ConstMatRef<Real>& state,
                 const ConstMatRef<Real>& action) const;
 
   int state_dim_, action_dim_;
-  std::vector<Mlp<Real>> critics_, targets_;
-  std::vector<Adam<Real>> opts_;
+  std::vector<nn::Mlp<Real>> critics_, targets_;
+  std::vector<nn::Adam<Real>> opts_;
   MatR min_q_, d_action_;
 };
 

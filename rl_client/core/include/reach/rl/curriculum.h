@@ -6,7 +6,7 @@
 // the target rate. Both only decide; the caller applies the threshold to env and agent.
 #include <cstdint>
 
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 namespace reach::rl {
 
@@ -27,8 +27,8 @@ class ConsecutiveSuccessScheduler {
   bool record(bool success);
   double threshold() const { return threshold_; }
   int streak() const { return streak_; }
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
  private:
   ThresholdSteps steps_;
@@ -47,8 +47,8 @@ class EvaluationScheduler {
   bool report(std::int64_t env_steps, double success_rate);
   double threshold() const { return threshold_; }
   int episodes() const { return episodes_; }
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
  private:
   ThresholdSteps steps_;

@@ -9,8 +9,8 @@
 #include <span>
 #include <vector>
 
+#include "reach/rl/nn_types.h"
 #include "reach/rl/reward.h"
-#include "reach/rl/tensor.h"
 
 namespace reach::rl {
 

@@ -7,7 +7,7 @@
 // gradient stays on the branch of the inverse kinematics it started on; this term lets it
 // jump to a branch that random exploration found (e.g. the wrist turned sideways to reach
 // beside the base).
-#include "reach/rl/tensor.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 

@@ -26,8 +26,8 @@
 #include <utility>
 #include <vector>
 
+#include "reach/rl/nn_types.h"
 #include "reach/rl/replay_buffer.h"
-#include "reach/rl/tensor.h"
 
 namespace reach::rl {
 

@@ -4,8 +4,8 @@
 // baselines. Statistics accumulate in double so millions of updates do not drift.
 #include <cstdint>
 
-#include "reach/rl/binary_io.h"
-#include "reach/rl/tensor.h"
+#include "reach/nn/binary_io.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 
@@ -23,8 +23,8 @@ class Normalizer {
   const Vec<double>& mean() const { return mean_; }
   Vec<double> stddev() const;
 
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
  private:
   void refreshCache();

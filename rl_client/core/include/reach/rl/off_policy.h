@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "reach/common/rng.h"
+#include "reach/nn/mlp.h"
 #include "reach/rl/env.h"
 #include "reach/rl/her.h"
 #include "reach/rl/local_refiner.h"
-#include "reach/rl/mlp.h"
 #include "reach/rl/normalizer.h"
 #include "reach/rl/replay_buffer.h"
 #include "reach/rl/reward.h"
@@ -149,9 +149,9 @@ class OffPolicyAgent {
   // Writes n policy actions for the n columns of input (normalised [obs; goal]).
   virtual void policy(const ConstMatRef<Real>& input, bool deterministic, MatRef<Real> out) = 0;
   virtual void setLearningRates(double actor_lr, double critic_lr) = 0;
-  virtual void saveModel(BinaryWriter& w) const = 0;
-  virtual void loadModel(BinaryReader& r) = 0;
-  virtual std::vector<const Mlp<Real>*> networks() const = 0;
+  virtual void saveModel(nn::BinaryWriter& w) const = 0;
+  virtual void loadModel(nn::BinaryReader& r) = 0;
+  virtual std::vector<const nn::Mlp<Real>*> networks() const = 0;
 
   int inputDim() const { return config_.obs_dim + config_.goal_dim; }
   // The critics' state: [obs; goal], plus toleranceFeature(tau) with tolerance relabelling.

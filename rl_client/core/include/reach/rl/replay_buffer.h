@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "reach/rl/binary_io.h"
-#include "reach/rl/tensor.h"
+#include "reach/nn/binary_io.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 
@@ -64,8 +64,8 @@ class ReplayBuffer {
   int slot(int start, int t) const { return (start + t) % capacity_; }
   std::int64_t episodesAdded() const { return episodes_added_; }
 
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  void save(nn::BinaryWriter& w) const;
+  void load(nn::BinaryReader& r);
 
   MatR obs, achieved, desired, action, next_obs, next_achieved;
   VecR reward, terminated, success;

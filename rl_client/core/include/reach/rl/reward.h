@@ -4,7 +4,7 @@
 #include <optional>
 #include <string_view>
 
-#include "reach/rl/tensor.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "reach/rl/tensor.h"
+#include "reach/rl/nn_types.h"
 
 namespace reach::rl {
 

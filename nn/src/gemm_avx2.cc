@@ -6,14 +6,14 @@
 // per step one column slice of A (2 loads) times 6 broadcast B entries. W^T*dY reads W's columns
 // directly as dot products (a 4 x 3 tile of C, 12 accumulators, reduced horizontally at the end),
 // which needs no transposed copy of W. Edge tiles use the same kernels with masked loads.
-#include "reach/rl/gemm.h"
+#include "reach/nn/gemm.h"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 
 #define REACH_AVX2 __attribute__((target("avx2,fma")))
 
-namespace reach::rl::avx2 {
+namespace reach::nn::avx2 {
 namespace {
 
 constexpr int kTileRows = 16, kTileCols = 6;  // outer-product tile
@@ -310,12 +310,12 @@ REACH_AVX2 void adamStep(Index n, float* value, const float* grad, float* m, flo
   if (i < n) adamLanes<true>(c, laneMask(n - i), value + i, grad + i, m + i, v + i);
 }
 
-}  // namespace reach::rl::avx2
+}  // namespace reach::nn::avx2
 
 #else  // Not x86: simd::avx2Supported() is false, so these are never reached.
 #include <cstdlib>
 
-namespace reach::rl::avx2 {
+namespace reach::nn::avx2 {
 void denseForward(Index, Index, Index, const float*, Index, const float*, const float*, Index,
                   float*, Index, bool) {
   std::abort();
@@ -331,5 +331,5 @@ void denseGradInput(Index, Index, Index, const float*, Index, const float*, Inde
 void adamStep(Index, float*, const float*, float*, float*, float, float, float, float, float) {
   std::abort();
 }
-}  // namespace reach::rl::avx2
+}  // namespace reach::nn::avx2
 #endif

@@ -1,11 +1,11 @@
-#include "reach/rl/binary_io.h"
+#include "reach/nn/binary_io.h"
 
 #include <fstream>
 #include <sstream>
 
 #include "reach/common/atomic_file.h"
 
-namespace reach::rl {
+namespace reach::nn {
 
 void saveBytes(const std::string& path, const std::string& bytes) {
   writeFileAtomically(path, bytes);
@@ -19,4 +19,4 @@ std::string loadBytes(const std::string& path) {
   return s.str();
 }
 
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <type_traits>
 
-#include "reach/rl/tensor.h"
+#include "reach/nn/tensor.h"
 
-namespace reach::rl {
+namespace reach::nn {
 
 class BinaryWriter {
  public:
@@ -96,4 +96,4 @@ class BinaryReader {
 void saveBytes(const std::string& path, const std::string& bytes);
 std::string loadBytes(const std::string& path);
 
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -9,19 +9,13 @@
 #include <vector>
 
 #include "reach/common/rng.h"
-#include "reach/rl/activation.h"
-#include "reach/rl/binary_io.h"
-#include "reach/rl/dense.h"
-#include "reach/rl/tensor.h"
+#include "reach/nn/activation.h"
+#include "reach/nn/binary_io.h"
+#include "reach/nn/dense.h"
+#include "reach/nn/param_view.h"
+#include "reach/nn/tensor.h"
 
-namespace reach::rl {
-
-template <typename T>
-struct ParamView {
-  T* value;
-  T* grad;
-  Eigen::Index size;
-};
+namespace reach::nn {
 
 // {in, hidden..., out}, the widths argument of Mlp.
 inline std::vector<int> mlpWidths(int in, const std::vector<int>& hidden, int out) {
@@ -198,4 +192,4 @@ class Mlp {
 extern template class Mlp<float>;
 extern template class Mlp<double>;
 
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -2,11 +2,11 @@
 
 #include <filesystem>
 
-#include "reach/rl/adam.h"
-#include "reach/rl/mlp.h"
+#include "reach/nn/adam.h"
+#include "reach/nn/mlp.h"
 #include "temp_path.h"
 
-namespace reach::rl {
+namespace reach::nn {
 namespace {
 
 using test::tempPath;
@@ -119,4 +119,4 @@ TEST(Mlp, BatchLargerThanBuffersThrows) {
 }
 
 }  // namespace
-}  // namespace reach::rl
+}  // namespace reach::nn

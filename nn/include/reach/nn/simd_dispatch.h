@@ -3,7 +3,7 @@
 // (AVX2 + FMA when present) so one binary runs on any x86-64. REACH_SIMD=generic forces the
 // portable Eigen path (REACH_SIMD=avx2 or auto, the default, pick the best supported one), which
 // is how both paths get tested and benchmarked on one machine.
-namespace reach::rl::simd {
+namespace reach::nn::simd {
 
 enum class Path { kGeneric, kAvx2 };
 
@@ -16,4 +16,4 @@ inline bool useAvx2() { return activePath() == Path::kAvx2; }
 Path setActivePath(Path path);
 const char* pathName(Path path);
 
-}  // namespace reach::rl::simd
+}  // namespace reach::nn::simd

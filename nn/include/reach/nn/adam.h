@@ -6,12 +6,13 @@
 #include <type_traits>
 #include <vector>
 
-#include "reach/rl/binary_io.h"
-#include "reach/rl/gemm.h"
-#include "reach/rl/mlp.h"
-#include "reach/rl/simd_dispatch.h"
+#include "reach/nn/binary_io.h"
+#include "reach/nn/gemm.h"
+#include "reach/nn/param_view.h"
+#include "reach/nn/simd_dispatch.h"
+#include "reach/nn/tensor.h"
 
-namespace reach::rl {
+namespace reach::nn {
 
 struct AdamConfig {
   double lr = 3e-4;
@@ -84,4 +85,4 @@ class Adam {
   std::int64_t t_ = 0;
 };
 
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -1,40 +1,15 @@
-// Finite-difference checks of every analytic gradient, in double precision.
+// Finite-difference checks of the dense layer, activation and MLP gradients, in double precision.
 #include <gtest/gtest.h>
 
-#include <functional>
+#include "finite_difference.h"
+#include "reach/nn/mlp.h"
 
-#include "reach/rl/mlp.h"
-#include "reach/rl/squashed_gaussian.h"
-
-namespace reach::rl {
+namespace reach::nn {
 namespace {
 
-using MatD = Mat<double>;
-
-// Central differences of scalar f over every entry of x, compared with analytic.
-double maxRelativeError(MatD& x, const MatD& analytic, const std::function<double()>& f) {
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double saved = x.data()[i];
-    x.data()[i] = saved + h;
-    const double up = f();
-    x.data()[i] = saved - h;
-    const double down = f();
-    x.data()[i] = saved;
-    const double numeric = (up - down) / (2 * h);
-    const double a = analytic.data()[i];
-    const double denom = std::max({std::abs(numeric), std::abs(a), 1e-3});
-    worst = std::max(worst, std::abs(numeric - a) / denom);
-  }
-  return worst;
-}
-
-MatD randomMat(int r, int c, Rng& rng) {
-  MatD m(r, c);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
-  return m;
-}
+using test::MatD;
+using test::maxRelativeError;
+using test::randomMat;
 
 TEST(DenseGradient, WeightsBiasesAndInputsMatchFiniteDifferences) {
   Rng rng(1);
@@ -143,38 +118,5 @@ TEST(MlpGradient, InputOnlyBackwardLeavesParameterGradientsUntouched) {
   EXPECT_GT(net.inputGrad(3).norm(), 0.0);
 }
 
-TEST(SquashedGaussianGradient, LogProbAndActionMatchFiniteDifferences) {
-  Rng rng(6);
-  const int a = 3, n = 4;
-  SquashedGaussian head;
-  MatD raw = randomMat(2 * a, n, rng) * 0.7;
-  const MatD eps = randomMat(a, n, rng);
-  const MatD ca = randomMat(a, n, rng), cl = randomMat(1, n, rng);
-  auto loss = [&] {
-    MatD act(a, n), lp(1, n);
-    head.sample<double>(raw, eps, act, lp);
-    return (act.array() * ca.array()).sum() + (lp.array() * cl.array()).sum();
-  };
-  MatD act(a, n), lp(1, n), d_raw(2 * a, n);
-  head.sample<double>(raw, eps, act, lp);
-  head.backward<double>(raw, eps, act, ca, cl, d_raw);
-  EXPECT_LT(maxRelativeError(raw, d_raw, loss), 1e-6);
-}
-
-TEST(SquashedGaussian, LogProbMatchesChangeOfVariables) {
-  // One dimension: log N(u; mu, sigma) - log(1 - tanh(u)^2), computed independently.
-  SquashedGaussian head;
-  head.squash_eps = 0.0;
-  MatD raw(2, 1), eps(1, 1), act(1, 1), lp(1, 1);
-  raw << 0.3, -0.4;
-  eps << 0.8;
-  head.sample<double>(raw, eps, act, lp);
-  const double ls = head.logStd(-0.4), sigma = std::exp(ls), u = 0.3 + sigma * 0.8;
-  const double log_normal =
-      -0.5 * std::pow((u - 0.3) / sigma, 2) - ls - 0.5 * std::log(2 * std::numbers::pi);
-  EXPECT_NEAR(act(0, 0), std::tanh(u), 1e-12);
-  EXPECT_NEAR(lp(0, 0), log_normal - std::log(1 - std::tanh(u) * std::tanh(u)), 1e-9);
-}
-
 }  // namespace
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -2,11 +2,12 @@
 // AVX2/FMA float kernels for the three products of a dense layer over column-major blocks
 // (one column per sample, leading dimension ld* = distance between columns, in floats).
 // They are compiled for AVX2 inside an otherwise baseline translation unit and must only be
-// called when simd::useAvx2() holds; Dense<float> and Adam<float> do that dispatch.
+// called when simd::useAvx2() holds; Dense<float>, Conv2d<float> and Adam<float> do that
+// dispatch.
 // No Eigen here on purpose: Eigen code must never be compiled for two instruction sets.
 #include <cstddef>
 
-namespace reach::rl::avx2 {
+namespace reach::nn::avx2 {
 
 using Index = std::ptrdiff_t;
 
@@ -28,4 +29,4 @@ void denseGradInput(Index m, Index n, Index k, const float* w, Index ldw, const 
 void adamStep(Index n, float* value, const float* grad, float* m, float* v, float beta1,
               float beta2, float step, float inv_sqrt_c2, float eps);
 
-}  // namespace reach::rl::avx2
+}  // namespace reach::nn::avx2

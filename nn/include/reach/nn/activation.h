@@ -1,9 +1,9 @@
 #pragma once
 // Element-wise activations. Backward takes the activation's output (not its input), which is
 // all ReLU and tanh need and saves storing pre-activations.
-#include "reach/rl/tensor.h"
+#include "reach/nn/tensor.h"
 
-namespace reach::rl {
+namespace reach::nn {
 
 enum class Activation { kIdentity, kRelu, kTanh };
 
@@ -36,4 +36,4 @@ void activateBackward(Activation a, const ConstMatRef<T>& y, MatRef<T> dy) {
   }
 }
 
-}  // namespace reach::rl
+}  // namespace reach::nn

@@ -4,17 +4,15 @@
 // Float layers run on the AVX2 kernels of gemm.h when the CPU has them (simd_dispatch.h), other
 // types and CPUs on Eigen; either path can fuse the ReLU that follows (forward) or precedes
 // (backward) a layer, which saves a pass over the activations.
-#include <cmath>
 #include <type_traits>
 
 #include "reach/common/rng.h"
-#include "reach/rl/gemm.h"
-#include "reach/rl/simd_dispatch.h"
-#include "reach/rl/tensor.h"
+#include "reach/nn/gemm.h"
+#include "reach/nn/init.h"
+#include "reach/nn/simd_dispatch.h"
+#include "reach/nn/tensor.h"
 
-namespace reach::rl {
-
-enum class Init { kHe, kXavier, kUniformSmall };
+namespace reach::nn {
 
 template <typename T>
 struct Dense {
@@ -33,25 +31,8 @@ struct Dense {
   int in() const { return static_cast<int>(W.cols()); }
   int out() const { return static_cast<int>(W.rows()); }
 
-  // He (ReLU layers) and Xavier (tanh/linear) use normal draws; kUniformSmall is the
-  // +-3e-3 output-layer init of DDPG, which keeps initial actions and Q values near zero.
   void init(Init kind, Rng& rng) {
-    const double fan_in = in(), fan_out = out();
-    for (Eigen::Index i = 0; i < W.size(); ++i) {
-      double v = 0.0;
-      switch (kind) {
-        case Init::kHe:
-          v = rng.normal() * std::sqrt(2.0 / fan_in);
-          break;
-        case Init::kXavier:
-          v = rng.normal() * std::sqrt(2.0 / (fan_in + fan_out));
-          break;
-        case Init::kUniformSmall:
-          v = rng.uniform(-3e-3, 3e-3);
-          break;
-      }
-      W.data()[i] = static_cast<T>(v);
-    }
+    drawWeights(kind, in(), out(), W, rng);
     b.setZero();
   }
 
@@ -113,4 +94,4 @@ struct Dense {
   }
 };
 
-}  // namespace reach::rl
+}  // namespace reach::nn

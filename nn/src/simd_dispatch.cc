@@ -1,11 +1,11 @@
-#include "reach/rl/simd_dispatch.h"
+#include "reach/nn/simd_dispatch.h"
 
 #include <atomic>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 
-namespace reach::rl::simd {
+namespace reach::nn::simd {
 namespace {
 
 Path choose() {
@@ -49,4 +49,4 @@ Path setActivePath(Path path) {
 
 const char* pathName(Path path) { return path == Path::kAvx2 ? "avx2" : "generic"; }
 
-}  // namespace reach::rl::simd
+}  // namespace reach::nn::simd

@@ -8,12 +8,12 @@
 #include <tuple>
 #include <vector>
 
-#include "reach/rl/adam.h"
-#include "reach/rl/dense.h"
-#include "reach/rl/mlp.h"
-#include "reach/rl/simd_dispatch.h"
+#include "reach/nn/adam.h"
+#include "reach/nn/dense.h"
+#include "reach/nn/mlp.h"
+#include "reach/nn/simd_dispatch.h"
 
-namespace reach::rl {
+namespace reach::nn {
 namespace {
 
 using MatD = Mat<double>;
@@ -255,4 +255,4 @@ TEST(Kernels, SetActivePathSwitchesAndReportsThePreviousOne) {
 }
 
 }  // namespace
-}  // namespace reach::rl
+}  // namespace reach::nn

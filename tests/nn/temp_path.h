@@ -1,0 +1,17 @@
+// Files for the network tests. ctest runs every test twice at once (the AVX2 and the "generic."
+// kernel runs), so a path is unique to the process.
+#pragma once
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+namespace reach::nn::test {
+
+inline std::string tempPath(const std::string& name) {
+  const std::string file = "reach_nn_" + std::to_string(::getpid()) + "_" + name;
+  return (std::filesystem::temp_directory_path() / file).string();
+}
+
+}  // namespace reach::nn::test
