@@ -3,6 +3,9 @@
 add_library(reach_vision STATIC
   src/background_model.cc
   src/classical_extractor.cc
+  src/cnn_extractor.cc
+  src/cnn_locator.cc
+  src/cnn_training.cc
   src/cylinder_silhouette.cc
   src/dataset.cc
   src/extraction_report.cc
@@ -10,6 +13,7 @@ add_library(reach_vision STATIC
   src/pictures.cc)
 target_include_directories(reach_vision PUBLIC include)
 target_link_libraries(reach_vision
-  PUBLIC reach_common Eigen3::Eigen
+  PUBLIC reach_common reach_nn Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
+add_subdirectory(rpc)
 add_subdirectory(app)

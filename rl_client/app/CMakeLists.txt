@@ -9,6 +9,8 @@ add_library(reach_agent_app STATIC
   src/curriculum_callback.cc
   src/curriculum_state.cc
   src/evaluation.cc
+  src/image_target_env.cc
+  src/target_extractors.cc
   src/experiment_config.cc
   src/pictures.cc
   src/progress.cc
@@ -17,7 +19,7 @@ add_library(reach_agent_app STATIC
   src/training_metrics.cc)
 target_include_directories(reach_agent_app PUBLIC include)
 target_link_libraries(reach_agent_app
-  PUBLIC reach_rl reach_common
+  PUBLIC reach_rl reach_common reach_vision
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 if(TARGET reach_agent_env)

@@ -4,5 +4,5 @@ add_library(reach_agent_env STATIC
   src/server_names.cc)
 target_include_directories(reach_agent_env PUBLIC include PRIVATE src)
 target_link_libraries(reach_agent_env
-  PUBLIC reach_rl reach_common
-  PRIVATE reach_proto reach_rpc_client gRPC::grpc++)
+  PUBLIC reach_rl reach_common reach_vision
+  PRIVATE reach_proto reach_rpc_client reach_vision_rpc gRPC::grpc++)

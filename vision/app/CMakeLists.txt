@@ -4,7 +4,7 @@ add_library(reach_vision_record STATIC src/frame_recorder.cc)
 target_include_directories(reach_vision_record PUBLIC src)
 target_link_libraries(reach_vision_record
   PUBLIC reach_vision reach_common
-  PRIVATE reach_rpc_client reach_proto gRPC::grpc++)
+  PRIVATE reach_vision_rpc reach_rpc_client reach_proto gRPC::grpc++)
 
 add_executable(reach-vision src/main.cc)
 target_link_libraries(reach-vision PRIVATE reach_vision_record reach_vision CLI11::CLI11)

@@ -80,6 +80,22 @@ std::string ExtractionReport::json() const {
   return j.dump(2) + "\n";
 }
 
+std::string ExtractionReport::csv(const Dataset& data) const {
+  std::string out =
+      "frame,status,x,y,z,true_x,true_y,true_z,error_m,visible,true_visible,uncertainty_m,lying\n";
+  char buf[320];
+  for (const FrameResult& fr : results) {
+    const Extraction& e = fr.extraction;
+    const FrameLabel& l = data.labels()[fr.index];
+    std::snprintf(buf, sizeof buf, "%zu,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.6f,%d\n",
+                  fr.index, statusName(e.status), e.position.x(), e.position.y(), e.position.z(),
+                  l.target.x(), l.target.y(), l.target.z(), e.found() ? fr.error.norm() : -1.0,
+                  e.visible_fraction, l.visible_fraction, e.uncertainty, e.lying ? 1 : 0);
+    out += buf;
+  }
+  return out;
+}
+
 std::string ExtractionReport::markdownRow() const {
   char buf[512];
   std::snprintf(buf, sizeof buf,

@@ -10,7 +10,9 @@
 
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/checkpoint.h"
+#include "reach/agent/image_target_env.h"
 #include "reach/agent/pictures.h"
+#include "reach/agent/target_extractors.h"
 #include "reach/agent/trainer.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/atomic_file.h"
@@ -39,14 +41,31 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
                          EnvProvider& envs, const EvalOptions& o) {
   const int episodes = o.episodes.value_or(c.evaluation.episodes);
   const std::uint64_t seed = o.seed.value_or(c.evaluation.seed);
-  EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed};
+  const bool from_image = o.target_from != "truth";
+  EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed, from_image};
   TargetedEnv env = envs.makeTargetedEnv(c, r);
-  const auto outcomes = runEvaluation(agent, *env.env, episodes, seed);
+  std::vector<EpisodeOutcome> outcomes;
+  EvalReport rep;
+  if (from_image) {
+    auto extractor = makeTargetExtractor(o.target_from, env, o.cnn_model);
+    const vision::CylinderGeometry g = *env.geometry;
+    ImageTargetEnv image(std::move(env.env), env.frame, std::move(extractor),
+                         envs.goalOffsetInObs(), {0.02, -0.02, g.uprightCentreZ()});
+    const TargetViews views{
+        [&](int i) {
+          const Eigen::Vector3d& t = image.trueTarget(i);
+          return TargetXyz{t.x(), t.y(), t.z()};
+        },
+        [&](int i) { return std::string(vision::statusName(image.status(i))); }};
+    outcomes = runEvaluation(agent, image, episodes, seed, &views);
+    rep.image = image.stats();
+  } else {
+    outcomes = runEvaluation(agent, *env.env, episodes, seed);
+  }
   std::vector<double> distances;
   distances.reserve(outcomes.size());
   for (const auto& e : outcomes) distances.push_back(e.distance);
 
-  EvalReport rep;
   rep.summary = summarize(distances, c.evaluation.thresholds);
   // What was done, not what was configured: without a replay there is nothing to refine on.
   rep.refine_iterations = agent.refinesActions() ? c.hp.refine_iterations : 0;
@@ -57,6 +76,7 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   }
   RunLabels labels = labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
   labels.refine_iterations = rep.refine_iterations;
+  if (from_image) labels.joints += ", image: " + imageRowLabel(o.target_from);
   rep.markdown = markdownTable(labels, rep.summary);
   fs::create_directories(o.out_dir);
   const fs::path d(o.out_dir);

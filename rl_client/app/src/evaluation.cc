@@ -42,7 +42,8 @@ TargetXyz xyzOf(const rl::MatR& goals, int col) {
 }  // namespace
 
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
-                                          int episodes, std::uint64_t eval_seed) {
+                                          int episodes, std::uint64_t eval_seed,
+                                          const TargetViews* views) {
   const rl::EnvSpec spec = env.spec();
   const int n = env.numEnvs();
   env.setRewardFunction(agent.rewardFunction());
@@ -62,7 +63,15 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
           i < wave ? std::optional(evaluationEpisodeSeed(eval_seed, first + i)) : std::nullopt;
     }
     env.reset(all, seeds, obs);
-    for (int i = 0; i < wave; ++i) out[first + i].target = xyzOf(obs.desired_goal, i);
+    for (int i = 0; i < wave; ++i) {
+      EpisodeOutcome& o = out[first + i];
+      o.target = xyzOf(obs.desired_goal, i);
+      if (views) {
+        o.estimate = o.target;
+        o.target = views->truth(i);
+        o.extraction = views->verdict(i);
+      }
+    }
     std::fill(open.begin(), open.end(), 0);
     std::fill(open.begin(), open.begin() + wave, 1);
     int remaining = wave;
@@ -167,11 +176,16 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["success"] = rates;
   nlohmann::json eps = nlohmann::json::array();
   for (const auto& o : outcomes) {
-    eps.push_back({{"target", o.target},
-                   {"achieved", o.achieved},
-                   {"action", o.action},
-                   {"distance", o.distance},
-                   {"steps", o.steps}});
+    nlohmann::json e = {{"target", o.target},
+                        {"achieved", o.achieved},
+                        {"action", o.action},
+                        {"distance", o.distance},
+                        {"steps", o.steps}};
+    if (o.estimate) {
+      e["estimated_target"] = *o.estimate;
+      e["extraction"] = o.extraction;
+    }
+    eps.push_back(std::move(e));
   }
   j["outcomes"] = eps;
   return j.dump(2) + "\n";

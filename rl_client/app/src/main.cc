@@ -114,7 +114,18 @@ void printReport(const reach::agent::EvalReport& r) {
   std::printf("evaluation: %s\n            %s\npictures:   %s\n", r.json_path.c_str(),
               r.markdown_path.c_str(), r.targets_picture.c_str());
   if (!r.curves_picture.empty()) std::printf("            %s\n", r.curves_picture.c_str());
+  if (r.image) {
+    std::printf("target from the camera: %d episodes, %d frames declined, %.0f us per frame\n",
+                r.image->episodes, r.image->declined(),
+                r.image->episodes ? 1e6 * r.image->extract_seconds / r.image->episodes : 0.0);
+  }
 }
+
+// Where an evaluated agent's target comes from.
+struct ImageArgs {
+  std::string target_from = "truth";
+  std::string cnn_model;
+};
 
 struct TrainArgs {
   std::string config;
@@ -186,7 +197,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
 }
 
 int runEval(const std::string& checkpoint, std::optional<int> episodes,
-            std::optional<int> refine_iterations, const CommonArgs& c) {
+            std::optional<int> refine_iterations, const ImageArgs& image, const CommonArgs& c) {
   using namespace reach::agent;
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kEvaluation)));
   ReachEnvProvider envs(servers.addresses, c.security);
@@ -195,6 +206,8 @@ int runEval(const std::string& checkpoint, std::optional<int> episodes,
   e.episodes = episodes;
   e.seed = c.seed;
   e.refine_iterations = refine_iterations;
+  e.target_from = image.target_from;
+  e.cnn_model = image.cnn_model;
   printReport(evaluateCheckpoint(checkpoint, envs, e));
   return 0;
 }
@@ -253,6 +266,14 @@ int main(int argc, char** argv) {
                    "BatchStep threads of the local reach-server (default: cores - 1)")
       ->check(CLI::Range(1, 256));
   eval->add_option("--out", common.out, "report directory (default <run>/eval)");
+  ImageArgs image;
+  eval->add_option("--target-from", image.target_from,
+                   "the agent's target: truth (the simulator's), or from the top-view camera "
+                   "by classical extraction or a trained cnn")
+      ->check(CLI::IsMember({"truth", "classical", "cnn"}));
+  eval->add_option("--cnn-model", image.cnn_model,
+                   "the CNN extractor's model file (reach-vision "
+                   "train-cnn)");
   addSecurityOptions(*eval, common);
 
   std::string report_runs, report_out;
@@ -270,7 +291,7 @@ int main(int argc, char** argv) {
     if (!*report) resolveSecurity(common);
     if (*train) return runTrain(targs, common);
     if (*report) return runReport(report_runs, report_out);
-    return runEval(checkpoint, eval_episodes, refine_iterations, common);
+    return runEval(checkpoint, eval_episodes, refine_iterations, image, common);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-agent: %s\n", e.what());
     return 1;

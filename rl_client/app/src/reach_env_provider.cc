@@ -28,6 +28,7 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   // Training: a finished one-step episode's step also starts the next (one round trip per
   // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
   g.fold_resets = fold_resets;
+  g.frames = r.frames;
   // Lost servers, reconnects, fail-overs and dropped episodes: the user must see them.
   g.log = [](const std::string& message) {
     std::fprintf(stderr, "reach-agent: %s\n", message.c_str());
@@ -55,6 +56,11 @@ TargetedEnv ReachEnvProvider::makeTargetedEnv(const ExperimentConfig& c, const E
   t.env = adapt(std::move(env), r);
   t.set_targets = [raw](std::vector<TargetXyz> targets) { raw->setTargets(std::move(targets)); };
   if (const auto b = raw->baseExclusion()) t.base = ExclusionCircle{b->x, b->y, b->radius};
+  if (r.frames) {
+    t.frame = [raw](int i) -> const vision::Frame& { return raw->frame(i); };
+    t.background = [raw] { return raw->backgroundFrame(); };
+    t.geometry = raw->cylinderGeometry();
+  }
   return t;
 }
 

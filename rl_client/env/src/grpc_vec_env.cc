@@ -15,6 +15,7 @@
 #include "reach/common/rng.h"
 #include "reach/common/rpc_channel.h"
 #include "reach/v1/reach.grpc.pb.h"
+#include "reach/vision/rpc_frames.h"
 
 namespace reach::agent {
 namespace {
@@ -131,6 +132,8 @@ struct EnvState {
   std::uint64_t episodes = 0;     // episodes started, for the derived episode seeds
   v1::ResetRequest reset;         // how the current episode was (or will be) reset
   Flat obs{};
+  vision::Frame frame;       // the episode's first camera frame (config.frames)
+  vision::Frame next_frame;  // with a prefetched reset: the next episode's
 };
 
 // A dns:/// entry of config.servers and what it resolved to last.
@@ -157,6 +160,7 @@ struct GrpcVecEnv::Impl {
   std::vector<int> env_servers;
   std::deque<Target> queued_targets;
   std::optional<BaseExclusion> base_exclusion;
+  std::optional<vision::CylinderGeometry> cylinder;
   std::array<double, kArmJoints> joint_targets{};
   std::vector<double> normalised;
   std::vector<std::uint8_t> recreated;  // per env: session recreated in this call
@@ -194,7 +198,8 @@ struct GrpcVecEnv::Impl {
   bool foldable(const EnvState& e) const {
     return config.fold_resets && queued_targets.empty() && e.tries + 1 >= config.max_tries;
   }
-  void acceptReset(int i, const v1::Observation& o);
+  // The reset observation (and, with config.frames, the frame) of a reset item's result.
+  void acceptReset(int i, const v1::BatchItemResult& r);
   void startEpisode(int i);
   void clearRequests();
   void addItem(int i, bool reset, bool execute, bool reset_after = false);
@@ -371,6 +376,10 @@ void GrpcVecEnv::Impl::readSpec() {
     throw std::runtime_error("GrpcVecEnv: server observation has " +
                              std::to_string(s.observation_layout_size()) + " values");
   }
+  if (s.has_table() && s.table().cylinder_radius() > 0.0) {
+    cylinder = vision::CylinderGeometry{s.table().cylinder_radius(), s.table().cylinder_length(),
+                                        s.table().surface_z()};
+  }
   if (s.has_table() && s.table().base_exclusion_radius() > 0.0) {
     const auto& t = s.table();
     base_exclusion = BaseExclusion{t.base_exclusion_centre().x(), t.base_exclusion_centre().y(),
@@ -434,8 +443,9 @@ void GrpcVecEnv::Impl::prepareReset(int i, std::optional<std::uint64_t> seed) {
   r.set_seed(seed.value_or(derived));
 }
 
-void GrpcVecEnv::Impl::acceptReset(int i, const v1::Observation& o) {
-  envs[i].obs = flatOf(o);
+void GrpcVecEnv::Impl::acceptReset(int i, const v1::BatchItemResult& r) {
+  envs[i].obs = flatOf(r.reset_observation());
+  if (config.frames) vision::frameOf(r.camera(), envs[i].frame);
   envs[i].prefetched = false;
   startEpisode(i);
 }
@@ -464,6 +474,9 @@ void GrpcVecEnv::Impl::addItem(int i, bool reset, bool execute, bool reset_after
   item->set_reset_after(reset_after);
   if (reset_after) *item->mutable_reset_after_request() = e.reset;
   e.reset_after_sent = reset_after;
+  if (config.frames && (reset || reset_after)) {
+    item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_RAW_RGB8);
+  }
   item->set_execute(execute);
   if (execute) {
     auto* ex = item->mutable_execute_request();
@@ -523,8 +536,7 @@ void GrpcVecEnv::Impl::resetSync(const std::vector<int>& env_ids) {
     const grpc::Status st = link.stub->BatchStep(&ctx, link.request, &link.response);
     if (!st.ok()) throw RpcError(static_cast<int>(s), st, "BatchStep reset on " + link.address);
     for (std::size_t k = 0; k < link.item_envs.size(); ++k) {
-      acceptReset(link.item_envs[k],
-                  link.response.results(static_cast<int>(k)).reset_observation());
+      acceptReset(link.item_envs[k], link.response.results(static_cast<int>(k)));
     }
   }
 }
@@ -640,6 +652,7 @@ void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepB
   if (e.reset_after_sent) {
     // The server already started the next episode: keep its first observation for reset().
     e.obs = flatOf(r.reset_observation());
+    if (config.frames) vision::frameOf(r.camera(), e.next_frame);
     e.prefetched = true;
     e.tries = 0;
     e.episode_active = true;
@@ -698,6 +711,7 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
     if (e.prefetched && m.queued_targets.empty()) {
       e.prefetched = false;
       e.lost = false;
+      if (m.config.frames) std::swap(e.frame, e.next_frame);
       m.startEpisode(i);
       ++m.stats.folded_resets;
       continue;
@@ -714,8 +728,7 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
     for (auto& link : m.servers) {
       if (link.item_envs.empty() || !link.status.ok()) continue;
       for (std::size_t k = 0; k < link.item_envs.size(); ++k) {
-        m.acceptReset(link.item_envs[k],
-                      link.response.results(static_cast<int>(k)).reset_observation());
+        m.acceptReset(link.item_envs[k], link.response.results(static_cast<int>(k)));
       }
     }
     std::fill(m.recreated.begin(), m.recreated.end(), 0);
@@ -782,5 +795,37 @@ std::vector<std::string> GrpcVecEnv::serverAddresses() const {
 }
 const ActionSpace& GrpcVecEnv::actionSpace() const { return impl_->action_space; }
 const GrpcEnvStats& GrpcVecEnv::stats() const { return impl_->stats; }
+
+const vision::Frame& GrpcVecEnv::frame(int i) const {
+  if (!impl_->config.frames) throw std::logic_error("GrpcVecEnv: frames are off (config.frames)");
+  return impl_->envs.at(static_cast<std::size_t>(i)).frame;
+}
+
+std::optional<vision::CylinderGeometry> GrpcVecEnv::cylinderGeometry() const {
+  return impl_->cylinder;
+}
+
+vision::Frame GrpcVecEnv::backgroundFrame() {
+  Impl& m = *impl_;
+  const EnvState& e = m.envs.front();
+  auto& link = m.servers[e.server];
+  v1::BatchStepRequest req;
+  v1::BatchItem* item = req.add_items();
+  item->set_session_id(e.session);
+  item->set_reset(true);  // the arm at its initial pose; the target is hidden anyway
+  item->mutable_reset_request()->set_target_mode(v1::TARGET_MODE_FIXED);
+  item->mutable_camera()->set_hide_target(true);
+  grpc::ClientContext ctx;
+  m.prepare(ctx, m.config.deadlines.call);
+  v1::BatchStepResponse resp;
+  const grpc::Status st = link.stub->BatchStep(&ctx, req, &resp);
+  if (!st.ok()) {
+    throw std::runtime_error("GrpcVecEnv: background frame from " + link.address + ": " +
+                             st.error_message());
+  }
+  vision::Frame f;
+  vision::frameOf(resp.results(0).camera(), f);
+  return f;
+}
 
 }  // namespace reach::agent

@@ -21,6 +21,7 @@
 #include "reach/v1/reach.grpc.pb.h"
 #include "reach/vision/cylinder_silhouette.h"
 #include "reach/vision/dataset.h"
+#include "reach/vision/rpc_frames.h"
 
 namespace reach::vision {
 namespace {
@@ -32,19 +33,6 @@ const double kLyingCos = std::cos(30.0 * std::numbers::pi / 180.0);
 constexpr std::uint64_t kSessionStream = 11;
 
 Eigen::Vector3d vec(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-CameraView viewFrom(const v1::CameraResponse& r) {
-  CameraView v;
-  v.width = static_cast<int>(r.width());
-  v.height = static_cast<int>(r.height());
-  v.intrinsics = {r.intrinsics().fx(), r.intrinsics().fy(), r.intrinsics().cx(),
-                  r.intrinsics().cy()};
-  if (r.camera_rotation_size() != 9) throw std::runtime_error("Camera reply without a rotation");
-  for (int i = 0; i < 9; ++i) v.world_from_camera.linear()(i / 3, i % 3) = r.camera_rotation(i);
-  v.world_from_camera.translation() = vec(r.camera_position());
-  v.validate();
-  return v;
-}
 
 // Pixel centres inside the outline, also those beyond the image's edges.
 int pixelsInside(const ConvexPolygon& outline) {
@@ -166,7 +154,7 @@ class Recorder {
       const v1::CameraResponse& cam = resp.results(0).camera();
       if (i == 0) {
         DatasetInfo info;
-        info.view = viewFrom(cam);
+        info.view = viewOf(cam);
         info.geometry = geometry_;
         info.arm = o_.arm;
         info.cylinder = o_.cylinder;

@@ -16,6 +16,8 @@
 #include "reach/common/png.h"
 #include "reach/common/rpc_security.h"
 #include "reach/vision/classical_extractor.h"
+#include "reach/vision/cnn_extractor.h"
+#include "reach/vision/cnn_training.h"
 #include "reach/vision/dataset.h"
 #include "reach/vision/extraction_report.h"
 #include "reach/vision/pictures.h"
@@ -64,17 +66,27 @@ int runDataset(const Common& c, const RecordOptions& o) {
 }
 
 struct ExtractArgs {
-  std::string data, background_data, method = "classical", json;
+  std::string data, background_data, method = "classical", json, model, csv;
   std::size_t limit = 0;
   int show_worst = 0;
 };
 
+// classical: the data set's (or --background-data's) background; cnn: a trained model.
+std::unique_ptr<TargetExtractor> makeExtractor(const std::string& method, const Dataset& data,
+                                               const std::string& background_data,
+                                               const std::string& model) {
+  if (method == "cnn") {
+    if (model.empty()) throw std::invalid_argument("--method cnn needs --model FILE");
+    return std::make_unique<CnnExtractor>(loadCnnModel(model));
+  }
+  const Dataset bg_data = background_data.empty() ? data : Dataset::open(background_data);
+  return std::make_unique<ClassicalExtractor>(backgroundOf(bg_data), data.info().geometry);
+}
+
 int runExtract(const ExtractArgs& a) {
   const Dataset data = Dataset::open(a.data);
-  const Dataset bg_data = a.background_data.empty() ? data : Dataset::open(a.background_data);
-  if (a.method != "classical") throw std::invalid_argument("--method: classical");
-  ClassicalExtractor extractor(backgroundOf(bg_data), data.info().geometry);
-  const ExtractionReport r = evaluateExtractor(extractor, data, a.limit);
+  auto extractor = makeExtractor(a.method, data, a.background_data, a.model);
+  const ExtractionReport r = evaluateExtractor(*extractor, data, a.limit);
   std::printf(
       "| extractor | frames | declined | x mean / p95 / max (mm) | y mean / p95 / max (mm) | "
       "us/frame |\n");
@@ -85,6 +97,7 @@ int runExtract(const ExtractArgs& a) {
                   r.by_status[s]);
   }
   if (!a.json.empty()) reach::writeFileAtomically(a.json, r.json());
+  if (!a.csv.empty()) reach::writeFileAtomically(a.csv, r.csv(data));
   if (a.show_worst > 0) {
     std::vector<FrameResult> v = r.results;
     std::sort(v.begin(), v.end(), [](const FrameResult& x, const FrameResult& y) {
@@ -105,60 +118,108 @@ int runExtract(const ExtractArgs& a) {
 }
 
 struct PicturesArgs {
-  std::string data, background_data, out;
+  std::string data, background_data, out, method = "classical", model;
   std::vector<std::size_t> frames;
   int count = 12;
   bool worst = false;
 };
 
-// The classical pipeline's stages for a few frames, and a grid of annotated frames.
+// The frames to draw: the given ones, the first --count, or the --count worst.
+std::vector<std::size_t> chooseFrames(const PicturesArgs& a, TargetExtractor& extractor,
+                                      const Dataset& data) {
+  if (!a.frames.empty()) return a.frames;
+  const std::size_t n = std::min<std::size_t>(data.size(), a.count);
+  std::vector<std::size_t> chosen;
+  if (a.worst) {
+    const ExtractionReport r = evaluateExtractor(extractor, data);
+    std::vector<FrameResult> v = r.results;
+    std::sort(v.begin(), v.end(), [](const FrameResult& x, const FrameResult& y) {
+      return x.error.norm() > y.error.norm();
+    });
+    for (std::size_t i = 0; i < n; ++i) chosen.push_back(v[i].index);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) chosen.push_back(i);
+  }
+  return chosen;
+}
+
+std::string captionOf(std::size_t i, const Extraction& e, const Eigen::Vector3d& truth) {
+  char caption[96];
+  if (e.found()) {
+    std::snprintf(caption, sizeof caption, "#%zu err %.1f mm", i,
+                  1e3 * (e.position.head<2>() - truth.head<2>()).norm());
+  } else {
+    std::snprintf(caption, sizeof caption, "#%zu %s", i, statusName(e.status));
+  }
+  return caption;
+}
+
+// classical: its stages for each frame and the frames with the fitted outline; cnn: the
+// frames with the network's estimate. Both mark the true centre.
 int runPictures(const PicturesArgs& a) {
   const Dataset data = Dataset::open(a.data);
-  const Dataset bg_data = a.background_data.empty() ? data : Dataset::open(a.background_data);
-  ClassicalExtractor extractor(backgroundOf(bg_data), data.info().geometry);
-  std::vector<std::size_t> chosen = a.frames;
-  if (chosen.empty()) {
-    const std::size_t n = std::min<std::size_t>(data.size(), a.count);
-    if (a.worst) {
-      const ExtractionReport r = evaluateExtractor(extractor, data);
-      std::vector<FrameResult> v = r.results;
-      std::sort(v.begin(), v.end(), [](const FrameResult& x, const FrameResult& y) {
-        return x.error.norm() > y.error.norm();
-      });
-      for (std::size_t i = 0; i < n; ++i) chosen.push_back(v[i].index);
-    } else {
-      for (std::size_t i = 0; i < n; ++i) chosen.push_back(i);
-    }
-  }
+  auto extractor = makeExtractor(a.method, data, a.background_data, a.model);
+  auto* classical = dynamic_cast<ClassicalExtractor*>(extractor.get());
   std::vector<reach::png::RgbImage> grid, stages;
-  for (std::size_t i : chosen) {
+  for (std::size_t i : chooseFrames(a, *extractor, data)) {
     if (i >= data.size()) throw std::invalid_argument("--frames: no frame " + std::to_string(i));
     const Frame f = data.frame(i);
-    ClassicalStages st;
-    const Extraction e = extractor.extractWithStages(f, &st);
     const Eigen::Vector3d truth = data.labels()[i].target;
-    char caption[96];
-    if (e.found()) {
-      std::snprintf(caption, sizeof caption, "#%zu err %.1f mm", i,
-                    1e3 * (e.position.head<2>() - truth.head<2>()).norm());
-    } else {
-      std::snprintf(caption, sizeof caption, "#%zu %s", i, statusName(e.status));
-    }
+    ClassicalStages st;
+    const Extraction e = classical ? classical->extractWithStages(f, &st) : extractor->extract(f);
     Marks m;
     m.extraction = &e;
-    m.outline = &st.outline;
-    if (e.pixels > 0) m.centroid = st.centroid;
     m.truth = truth;
-    m.caption = caption;
+    m.caption = captionOf(i, e, truth);
+    if (classical) {
+      m.outline = &st.outline;
+      if (e.pixels > 0) m.centroid = st.centroid;
+      stages.push_back(stagesPicture(f, st, e, truth));
+    }
     grid.push_back(annotatedFrame(f, m));
-    stages.push_back(stagesPicture(f, st, e, truth));
   }
   std::filesystem::create_directories(a.out);
-  const std::string grid_path = a.out + "/classical_extraction.png";
-  const std::string stages_path = a.out + "/classical_stages.png";
+  const std::string grid_path = a.out + "/" + a.method + "_extraction.png";
   reach::png::writeFile(grid_path, tile(grid, 4));
-  reach::png::writeFile(stages_path, tile(stages, 1));
-  std::printf("pictures: %s\n          %s\n", grid_path.c_str(), stages_path.c_str());
+  std::printf("pictures: %s\n", grid_path.c_str());
+  if (classical) {
+    const std::string stages_path = a.out + "/classical_stages.png";
+    reach::png::writeFile(stages_path, tile(stages, 1));
+    std::printf("          %s\n", stages_path.c_str());
+  }
+  return 0;
+}
+
+struct TrainArgs {
+  std::vector<int> channels;
+  std::vector<std::string> data;
+  std::vector<std::size_t> limits;
+  std::string out;
+  CnnTrainOptions options;
+};
+
+int runTrainCnn(TrainArgs a) {
+  if (!a.channels.empty()) {
+    if (a.channels.size() != 3) throw std::invalid_argument("--channels takes three numbers");
+    a.options.network.channels1 = a.channels[0];
+    a.options.network.channels2 = a.channels[1];
+    a.options.network.channels3 = a.channels[2];
+  }
+  TrainingSet set;
+  for (std::size_t i = 0; i < a.data.size(); ++i) {
+    const Dataset d = Dataset::open(a.data[i]);
+    set.add(d, i < a.limits.size() ? a.limits[i] : 0);
+    set.addBackgrounds(d);
+  }
+  std::printf("training on %zu frames (%dx%d), %d epochs, batch %d, %d threads\n", set.size(),
+              set.width, set.height, a.options.epochs, a.options.batch, a.options.threads);
+  const CnnLocator model = trainCnn(set, a.options, [](const EpochLog& l) {
+    std::printf("epoch %3d  loss %.4f  pixel error %.3f  %.1f s\n", l.epoch, l.loss, l.pixel_error,
+                l.seconds);
+    std::fflush(stdout);
+  });
+  saveCnnModel(a.out, model);
+  std::printf("model: %s\n", a.out.c_str());
   return 0;
 }
 
@@ -193,10 +254,26 @@ int main(int argc, char** argv) {
   extract->add_option("--data", ex.data, "data set folder")->required();
   extract->add_option("--background-data", ex.background_data,
                       "data set whose background frames to use (default: --data's)");
-  extract->add_option("--method", ex.method, "classical")->check(CLI::IsMember({"classical"}));
+  extract->add_option("--method", ex.method, "classical or cnn")
+      ->check(CLI::IsMember({"classical", "cnn"}));
+  extract->add_option("--model", ex.model, "the CNN's model file (reach-vision train-cnn)");
   extract->add_option("--limit", ex.limit, "first N frames only");
   extract->add_option("--json", ex.json, "write the summary here");
+  extract->add_option("--csv", ex.csv, "write every frame's result here");
   extract->add_option("--show-worst", ex.show_worst, "print the N frames with the largest errors");
+  TrainArgs tr;
+  auto* train = app.add_subcommand("train-cnn", "train the CNN extractor on data sets");
+  train->add_option("--data", tr.data, "data set folders (their frames and backgrounds)")
+      ->required();
+  train->add_option("--limit", tr.limits, "first N frames of each --data (0: all)");
+  train->add_option("--out", tr.out, "model file to write")->required();
+  train->add_option("--epochs", tr.options.epochs)->check(CLI::Range(1, 100000));
+  train->add_option("--batch", tr.options.batch)->check(CLI::Range(1, 4096));
+  train->add_option("--lr", tr.options.learning_rate, "initial learning rate");
+  train->add_option("--threads", tr.options.threads)->check(CLI::Range(1, 16));
+  train->add_option("--seed", tr.options.seed);
+  train->add_option("--channels", tr.channels, "channels of the three convolutions");
+
   PicturesArgs pic;
   auto* pictures = app.add_subcommand("pictures", "the classical stages drawn for some frames");
   pictures->add_option("--data", pic.data, "data set folder")->required();
@@ -205,11 +282,15 @@ int main(int argc, char** argv) {
   pictures->add_option("--frames", pic.frames, "frame indices (default: the first --count)");
   pictures->add_option("--count", pic.count, "how many frames")->check(CLI::Range(1, 64));
   pictures->add_flag("--worst", pic.worst, "the frames with the largest errors");
+  pictures->add_option("--method", pic.method, "classical or cnn")
+      ->check(CLI::IsMember({"classical", "cnn"}));
+  pictures->add_option("--model", pic.model, "the CNN's model file");
   CLI11_PARSE(app, argc, argv);
   try {
     if (*dataset) return runDataset(common, rec);
     if (*extract) return runExtract(ex);
     if (*pictures) return runPictures(pic);
+    if (*train) return runTrainCnn(tr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-vision: %s\n", e.what());
     return 1;

@@ -28,13 +28,15 @@ struct ExtractionReport {
   int frames = 0;
   int found = 0;
   std::array<int, kExtractionStatuses> by_status{};  // indexed by ExtractionStatus
-  ErrorStats x, y, xy;                             // xy: the Euclidean error
-  Eigen::Vector2d bias = Eigen::Vector2d::Zero();  // mean signed error in x and y
+  ErrorStats x, y, xy;                               // xy: the Euclidean error
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();    // mean signed error in x and y
   double microseconds_per_frame = 0;
   std::vector<FrameResult> results;  // every frame, in order
   double declinedShare() const { return frames ? 1.0 - double(found) / frames : 0.0; }
   std::string json() const;  // summary (no per-frame results)
   std::string markdownRow() const;
+  // One row per frame: its label beside what the extractor said.
+  std::string csv(const Dataset& data) const;
 };
 
 // Runs the extractor over frames [0, limit) of the data set (limit 0: all).

@@ -21,10 +21,15 @@ struct EvalOptions {
   std::optional<double> training_wall_time_s;  // recorded in eval.json when known
   // Overrides the config's refine_iterations (rl/local_refiner.h); 0: the policy alone.
   std::optional<int> refine_iterations;
+  // Where the agent's target comes from: "truth" (the simulator), or the top-view camera
+  // through "classical" extraction or a trained "cnn" (cnn_model: its file).
+  std::string target_from = "truth";
+  std::string cnn_model;
 };
 
 struct EvalReport {
   EvaluationSummary summary;
+  std::optional<ImageTargetStats> image;  // when the target came from the camera
   int refine_iterations = 0;  // the actions were refined on the replay (rl/local_refiner.h)
   std::string markdown;
   std::string json_path, markdown_path, targets_picture, curves_picture;  // curves may be empty

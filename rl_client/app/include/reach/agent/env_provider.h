@@ -7,7 +7,9 @@
 
 #include "reach/agent/evaluation.h"
 #include "reach/agent/experiment_config.h"
+#include "reach/agent/image_target_env.h"
 #include "reach/rl/env.h"
+#include "reach/vision/frame.h"
 
 namespace reach::agent {
 
@@ -16,12 +18,18 @@ struct EnvRequest {
   std::string agent_space;  // the space the agent's actions are normalised in
   int num_envs = 1;
   std::uint64_t seed = 0;
+  bool frames = false;  // every episode begins with a top-view frame (TargetedEnv::frame)
 };
 
 struct TargetedEnv {
   std::unique_ptr<rl::VecGoalEnv> env;
   SetTargets set_targets;               // explicit targets for the next resets
   std::optional<ExclusionCircle> base;  // for the targets picture, when the env knows it
+  // With EnvRequest.frames: env i's current episode's first frame; a frame without the
+  // target (arm at its initial pose, before the first episode); the target's geometry.
+  FrameOf frame;
+  std::function<vision::Frame()> background;
+  std::optional<vision::CylinderGeometry> geometry;
 };
 
 class EnvProvider {

@@ -34,6 +34,17 @@ struct EpisodeOutcome {
   int steps = 0;
   TargetXyz achieved{};        // where the hand ended (the achieved goal)
   std::vector<double> action;  // the last step's normalised action (why a target failed)
+  // With the target taken from the camera: what the agent was given, and the extractor's
+  // verdict on the frame ("found", or why it declined).
+  std::optional<TargetXyz> estimate;
+  std::string extraction;
+};
+
+// Where the episode's target really was and what the agent saw, for environments that do
+// not show the agent the simulator's target (ImageTargetEnv).
+struct TargetViews {
+  std::function<TargetXyz(int env)> truth;
+  std::function<std::string(int env)> verdict;
 };
 
 // Runs `episodes` episodes in waves of env.numEnvs(), episode k reset with
@@ -41,7 +52,8 @@ struct EpisodeOutcome {
 // its reset observation showed (the first goal coordinates; the rest 0). env must honour
 // the reset seeds on every reset (a GrpcVecEnv without fold_resets).
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
-                                          int episodes, std::uint64_t eval_seed);
+                                          int episodes, std::uint64_t eval_seed,
+                                          const TargetViews* views = nullptr);
 
 struct EvaluationSummary {
   int episodes = 0;

@@ -72,6 +72,9 @@ struct GrpcEnvConfig {
   // reset seeds are not used for such a folded reset. false: every reset is a call of its
   // own and takes the caller's seeds (evaluation on given seeds).
   bool fold_resets = true;
+  // Every reset also brings the new episode's top-view camera frame (BatchItem.camera, raw
+  // RGB), for agents that take the target from the image (GrpcVecEnv::frame).
+  bool frames = false;
   // Reconnects, fail-overs and similar events; called on the stepping thread.
   std::function<void(const std::string&)> log;
 };

@@ -14,6 +14,7 @@
 #include "reach/agent/grpc_env_config.h"
 #include "reach/common/action_space.h"
 #include "reach/rl/env.h"
+#include "reach/vision/frame.h"
 
 namespace reach::agent {
 
@@ -58,6 +59,15 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   std::vector<std::string> serverAddresses() const;
   const ActionSpace& actionSpace() const;
   const GrpcEnvStats& stats() const;
+  // With config.frames: the top-view frame that env i's current episode began with (as
+  // the server rendered it with the reset, arm at its initial pose). Throws std::logic_error
+  // when frames are off.
+  const vision::Frame& frame(int i) const;
+  // A frame without the target, arm at its initial pose (resets env 0's session: call it
+  // before the episodes it would disturb). Throws std::runtime_error if the server fails.
+  vision::Frame backgroundFrame();
+  // The target cylinder and the table top from the server's Spec; nullopt if it gave none.
+  std::optional<vision::CylinderGeometry> cylinderGeometry() const;
 
  private:
   struct Impl;

@@ -1,0 +1,103 @@
+// Vision benchmarks on frames a real reach-server renders (it is started here, headless):
+// classical extraction and CNN inference per 120x120 frame on one core, and recording a data
+// set end to end over gRPC. `build/bin/reach-bench-vision`.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "frame_recorder.h"
+#include "reach/common/child_process.h"
+#include "reach/vision/classical_extractor.h"
+#include "reach/vision/cnn_extractor.h"
+#include "reach/vision/dataset.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace reach::vision;
+
+// One server and one recorded data set for the whole run.
+struct Fixture {
+  Fixture() {
+    reach::ChildProcess::Options o;
+    o.kill_with_parent = true;
+    server = reach::startLocalReachServer("", {"--log-level", "warn"}, std::chrono::seconds(30), o);
+    root = fs::temp_directory_path() / ("reach_bench_vision_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    RecordOptions r;
+    r.out = (root / "frames").string();
+    r.frames = 200;
+    r.background = 4;
+    recordDataset(server.address, {}, r);
+    data = std::make_unique<Dataset>(Dataset::open(r.out));
+    for (std::size_t i = 0; i < data->size(); ++i) frames.push_back(data->frame(i));
+    for (const auto& f : data->backgroundFiles()) background.add(data->loadFrame(f));
+  }
+  ~Fixture() { fs::remove_all(root); }
+  reach::LocalReachServer server;
+  fs::path root;
+  std::unique_ptr<Dataset> data;
+  std::vector<Frame> frames;
+  BackgroundModel background;
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_ClassicalExtraction(benchmark::State& state) {
+  Fixture& f = fixture();
+  ClassicalExtractor ex(f.background, f.data->info().geometry);
+  std::size_t i = 0, found = 0;
+  for (auto _ : state) {
+    const Extraction e = ex.extract(f.frames[i++ % f.frames.size()]);
+    found += e.found();
+    benchmark::DoNotOptimize(e.position);
+  }
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["found"] = static_cast<double>(found) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ClassicalExtraction)->Unit(benchmark::kMicrosecond);
+
+// The extractor's network as reach-vision train-cnn makes it (weights do not change the cost).
+void BM_CnnInference(benchmark::State& state) {
+  Fixture& f = fixture();
+  CnnLocator net(CnnConfig{}, 1);
+  reach::Rng rng(1);
+  net.init(rng);
+  const double macs = net.macsPerFrame();
+  CnnExtractor ex(std::move(net));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Extraction e = ex.extract(f.frames[i++ % f.frames.size()]);
+    benchmark::DoNotOptimize(e.position);
+  }
+  state.counters["FLOP/s"] = benchmark::Counter(
+      2.0 * macs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CnnInference)->Unit(benchmark::kMicrosecond);
+
+// Reset + frame (+ a frame without the target for the visible share) per frame, PNG files
+// and the index written; arg 0: the arm at its initial pose, 1: at random poses.
+void BM_DatasetRecording(benchmark::State& state) {
+  Fixture& f = fixture();
+  int run = 0;
+  for (auto _ : state) {
+    RecordOptions r;
+    r.out = (f.root / ("record_" + std::to_string(run++))).string();
+    r.frames = 2000;
+    r.arm = state.range(0) ? "random" : "initial";
+    const RecordStats s = recordDataset(f.server.address, {}, r);
+    state.counters["frames/s"] = s.framesPerSecond();
+    fs::remove_all(r.out);
+  }
+}
+BENCHMARK(BM_DatasetRecording)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,59 @@
+#include "reach/agent/image_target_env.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace reach::agent {
+
+ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
+                               std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
+                               Eigen::Vector3d fallback)
+    : inner_(std::move(inner)),
+      frames_(std::move(frames)),
+      extractor_(std::move(extractor)),
+      goal_offset_(goal_offset),
+      fallback_(fallback) {
+  if (!inner_ || !frames_ || !extractor_) {
+    throw std::invalid_argument("ImageTargetEnv needs an env, its frames and an extractor");
+  }
+  const auto n = static_cast<std::size_t>(inner_->numEnvs());
+  truth_.assign(n, Eigen::Vector3d::Zero());
+  estimate_.assign(n, fallback_);
+  status_.assign(n, vision::ExtractionStatus::kNoTarget);
+}
+
+void ImageTargetEnv::overwrite(int i, rl::GoalObservationBatch& obs) const {
+  for (int k = 0; k < 3; ++k) {
+    const auto v = static_cast<rl::Real>(estimate_[i][k]);
+    obs.desired_goal(k, i) = v;
+    obs.observation(goal_offset_ + k, i) = v;
+  }
+}
+
+void ImageTargetEnv::reset(std::span<const std::uint8_t> mask,
+                           std::span<const std::optional<std::uint64_t>> seeds,
+                           rl::GoalObservationBatch& out) {
+  inner_->reset(mask, seeds, out);
+  for (int i = 0; i < inner_->numEnvs(); ++i) {
+    if (!mask[i]) continue;
+    for (int k = 0; k < 3; ++k) truth_[i][k] = out.desired_goal(k, i);
+    const auto t0 = std::chrono::steady_clock::now();
+    const vision::Extraction e = extractor_->extract(frames_(i));
+    stats_.extract_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++stats_.episodes;
+    ++stats_.by_status[static_cast<int>(e.status)];
+    status_[i] = e.status;
+    // A declined frame: the position of what was seen, if anything, else the table's centre.
+    estimate_[i] = e.found() || e.pixels > 0 ? e.position : fallback_;
+    overwrite(i, out);
+  }
+}
+
+void ImageTargetEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) {
+  inner_->step(actions, out);
+  // The agent never sees the simulator's target, not even after a step.
+  for (int i = 0; i < inner_->numEnvs(); ++i) overwrite(i, out.obs);
+}
+
+}  // namespace reach::agent

@@ -1,0 +1,128 @@
+#include "reach/vision/cnn_extractor.h"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "reach/common/atomic_file.h"
+
+namespace reach::vision {
+namespace {
+
+constexpr const char* kMagic = "reach-cnn-extractor";
+constexpr std::uint32_t kVersion = 1;
+
+std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+void saveCnnModel(const std::string& path, const CnnLocator& model) {
+  nn::BinaryWriter w;
+  w.tag(kMagic);
+  w.pod(kVersion);
+  const CnnConfig& c = model.config();
+  for (int v : {c.width, c.height, c.channels1, c.channels2, c.channels3}) {
+    w.pod(static_cast<std::int32_t>(v));
+  }
+  model.save(w);
+  std::string bytes = w.bytes();
+  const std::uint64_t sum = fnv1a(bytes);
+  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  writeFileAtomically(path, bytes);
+}
+
+CnnLocator loadCnnModel(const std::string& path, int max_batch) {
+  std::string bytes;
+  try {
+    bytes = nn::loadBytes(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot read the CNN model " + path + ": " + e.what());
+  }
+  const auto fail = [&](const std::string& why) -> std::runtime_error {
+    return std::runtime_error("CNN model " + path + ": " + why);
+  };
+  if (bytes.size() < sizeof(std::uint64_t) + 8) throw fail("too short to be a model");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
+  bytes.resize(bytes.size() - sizeof stored);
+  try {
+    nn::BinaryReader r(bytes);
+    r.expectTag(kMagic);
+    if (const auto v = r.pod<std::uint32_t>(); v != kVersion) {
+      throw fail("format version " + std::to_string(v) + ", this build reads " +
+                 std::to_string(kVersion));
+    }
+    if (fnv1a(bytes) != stored) throw fail("damaged (the checksum does not match)");
+    CnnConfig c;
+    c.width = r.pod<std::int32_t>();
+    c.height = r.pod<std::int32_t>();
+    c.channels1 = r.pod<std::int32_t>();
+    c.channels2 = r.pod<std::int32_t>();
+    c.channels3 = r.pod<std::int32_t>();
+    for (int v : {c.width, c.height}) {
+      if (v < 8 || v > 4096) throw fail("frame size out of range");
+    }
+    for (int v : {c.channels1, c.channels2, c.channels3}) {
+      if (v < 1 || v > 1024) throw fail("channel count out of range");
+    }
+    CnnLocator model(c, max_batch);
+    model.load(r);
+    return model;
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    if (what.rfind("CNN model ", 0) == 0) throw;
+    throw fail(what);
+  }
+}
+
+CnnExtractor::CnnExtractor(CnnLocator model, CnnExtractorConfig config)
+    : model_(std::move(model)), config_(config) {}
+
+Extraction CnnExtractor::extract(const Frame& frame) {
+  frame.validate();
+  const CnnConfig& c = model_.config();
+  if (frame.view.width != c.width || frame.view.height != c.height) {
+    throw std::invalid_argument("frame of " + std::to_string(frame.view.width) + "x" +
+                                std::to_string(frame.view.height) +
+                                " pixels; the CNN was trained on " + std::to_string(c.width) + "x" +
+                                std::to_string(c.height));
+  }
+  model_.setInput(0, frame.rgb.data());
+  model_.forward(1);
+  Extraction out;
+  out.pixel = model_.pixel(0);
+  out.visible_fraction = model_.visible(0);
+  const double z = model_.z(0);
+  const auto p = frame.view.unproject(out.pixel, z);
+  if (p) out.position = *p;
+  out.pixels = 1;  // the CNN always points somewhere
+  const double spread = model_.spread(0);
+  // Pixels of spread as metres on the table, for the report.
+  out.uncertainty =
+      spread * (frame.view.world_from_camera.translation().z() - z) / frame.view.intrinsics.fy;
+  out.lying = z < 0.5 * (c.z_reference + (c.z_reference - 0.03));
+  if (out.visible_fraction < 0.05) {
+    out.status = ExtractionStatus::kNoTarget;
+    out.why = "the CNN sees no cylinder";
+  } else if (out.visible_fraction < config_.min_visible_fraction) {
+    out.status = ExtractionStatus::kMostlyHidden;
+    out.why = "the CNN sees " + std::to_string(std::lround(100 * out.visible_fraction)) +
+              " % of the cylinder";
+  } else if (spread > config_.max_spread || !p) {
+    out.status = ExtractionStatus::kUncertain;
+    out.why =
+        "the CNN's attention is spread over " + std::to_string(std::lround(spread)) + " pixels";
+  } else {
+    out.status = ExtractionStatus::kFound;
+  }
+  return out;
+}
+
+}  // namespace reach::vision
