@@ -108,37 +108,62 @@ struct Constraint {
 constexpr double kSearch = 1.5;  // pixels
 constexpr double kSlack = 0.15;  // pixels
 
-Eigen::Vector2d feasibleCentre(std::initializer_list<Constraint> constraints, Eigen::Vector2d shift,
-                               std::vector<Eigen::Vector2d>& region,
-                               std::vector<Eigen::Vector2d>& tmp) {
-  // The outline model is not pixel-exact (a rim of a few dozen points, a rasteriser's tie
-  // rules): where no shift satisfies every pixel, each may be off by a little.
-  for (double slack : {0.0, kSlack}) {
-    Eigen::Vector2d s = shift;
-    bool empty = false;
-    for (int pass = 0; pass < 2 && !empty; ++pass) {
-      // Wider than any well-fixed frame's set: one that fills it is not fixed by its pixels.
-      region = {{-kSearch, -kSearch}, {kSearch, -kSearch}, {kSearch, kSearch}, {-kSearch, kSearch}};
-      for (const Constraint& con : constraints) {
-        for (const KnownPixel& k : *con.pixels) {
-          if (empty || !nearBox(*con.outline, k.uv - s, 1.5)) continue;
-          Eigen::Vector2d n = Eigen::Vector2d::Zero();
-          const double sign = k.inside > 0.5 ? -1.0 : 1.0;
-          const double margin = sign * con.outline->signedDistance(k.uv - s, &n);
-          if (margin > 1.5) continue;
-          clipHalfPlane(region, tmp, -sign * n, margin + slack);
-          empty = region.size() < 3;
-        }
-      }
-      if (empty) break;
-      const Eigen::Vector2d c = polygonCentroid(region);
-      s += c;
-      for (auto& v : region) v -= c;
-      if (c.norm() < 1e-4) break;
-    }
-    if (!empty) return s;
+// Scratch of feasibleCentre, kept by the extractor so that no frame allocates.
+struct FeasibleScratch {
+  struct Candidate {
+    const ConvexPolygon* outline;
+    Eigen::Vector2d uv;
+    double sign;  // -1: the label says inside, +1: outside
+  };
+  struct HalfPlane {
+    Eigen::Vector2d g;
+    double c;  // g . shift + c >= 0
+  };
+  std::vector<Candidate> candidates;
+  std::vector<HalfPlane> planes;
+  std::vector<Eigen::Vector2d> region, tmp;
+};
+
+// Clips the search box by every plane, each loosened by slack; false when nothing is left.
+bool clipRegion(FeasibleScratch& f, double slack) {
+  f.region = {{-kSearch, -kSearch}, {kSearch, -kSearch}, {kSearch, kSearch}, {-kSearch, kSearch}};
+  for (const auto& p : f.planes) {
+    clipHalfPlane(f.region, f.tmp, p.g, p.c + slack);
+    if (f.region.size() < 3) return false;
   }
-  region.clear();
+  return true;
+}
+
+Eigen::Vector2d feasibleCentre(std::initializer_list<Constraint> constraints, Eigen::Vector2d shift,
+                               FeasibleScratch& f) {
+  // Pixels that can bound the set: within the search box's reach of an outline.
+  f.candidates.clear();
+  for (const Constraint& con : constraints) {
+    for (const KnownPixel& k : *con.pixels) {
+      if (!nearBox(*con.outline, k.uv - shift, 1.5 + kSearch)) continue;
+      const double sign = k.inside > 0.5 ? -1.0 : 1.0;
+      if (sign * con.outline->signedDistance(k.uv - shift) > 1.5 + kSearch) continue;
+      f.candidates.push_back({con.outline, k.uv, sign});
+    }
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    f.planes.clear();
+    for (const auto& k : f.candidates) {
+      Eigen::Vector2d n = Eigen::Vector2d::Zero();
+      const double margin = k.sign * k.outline->signedDistance(k.uv - shift, &n);
+      if (margin <= 1.5) f.planes.push_back({-k.sign * n, margin});
+    }
+    // The outline model is not pixel-exact (a rim of a few dozen points, a rasteriser's tie
+    // rules): where no shift satisfies every pixel, each may be off by a little.
+    if (!clipRegion(f, 0.0) && !clipRegion(f, kSlack)) {
+      f.region.clear();
+      return shift;
+    }
+    const Eigen::Vector2d c = polygonCentroid(f.region);
+    shift += c;
+    for (auto& v : f.region) v -= c;
+    if (c.norm() < 1e-4) break;
+  }
   return shift;
 }
 
@@ -201,7 +226,7 @@ struct ClassicalExtractor::Scratch {
   std::vector<KnownPixel> known;
   std::vector<KnownPixel> known_cap;  // target pixels: on the cap (1) or the side (0)
   ConvexPolygon cap;
-  std::vector<Eigen::Vector2d> region, tmp;
+  FeasibleScratch feasible;
   std::vector<double> residual, residual_step;
   SilhouetteProjector projector;
   ConvexPolygon poly;
@@ -471,12 +496,11 @@ ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
     if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
     Eigen::Vector2d shift = outer == 0 ? fitShift(fit.outline, s.known) : Eigen::Vector2d::Zero();
     if (s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
-      shift = feasibleCentre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, s.region,
-                             s.tmp);
+      shift = feasibleCentre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, s.feasible);
     }
     const Eigen::Matrix2d jac = imageJacobian(view, fit.pose.centre);
     xy += jac.partialPivLu().solve(shift);
-    fit.uncertainty = regionReach(s.region, jac);
+    fit.uncertainty = regionReach(s.feasible.region, jac);
     if (shift.norm() < 0.01) break;  // a tenth of a millimetre
   }
   fit.pose = uprightAt(geometry_, xy.x(), xy.y());
@@ -528,10 +552,10 @@ ClassicalExtractor::Fit ClassicalExtractor::fitLying(const CameraView& view,
   if (!project(p, &fit.outline)) return fit;
   const Eigen::Vector3d centre(p.x(), p.y(), z);
   const Eigen::Vector2d shift =
-      feasibleCentre({{&fit.outline, &s.known}}, Eigen::Vector2d::Zero(), s.region, s.tmp);
+      feasibleCentre({{&fit.outline, &s.known}}, Eigen::Vector2d::Zero(), s.feasible);
   const Eigen::Matrix2d centre_jac = imageJacobian(view, centre);
   p.head<2>() += centre_jac.partialPivLu().solve(shift);
-  fit.uncertainty = regionReach(s.region, centre_jac);
+  fit.uncertainty = regionReach(s.feasible.region, centre_jac);
   fit.yaw = std::remainder(p.z(), std::numbers::pi);  // a cylinder's axis has no direction
   fit.pose = lyingAt(geometry_, p.x(), p.y(), fit.yaw);
   if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
