@@ -6,10 +6,13 @@ add_executable(agent_env_test
   env_dns_test.cc
   env_security_test.cc
   env_test_support.cc
-  env_test.cc)
-# reach_test_server: the throwaway certificates (TestCerts) for the TLS test.
+  env_test.cc
+  server_pool_test.cc)
+# reach_test_server: the throwaway certificates (TestCerts) for the TLS test. The env's src/,
+# reach_proto and gRPC: ServerPool (private to reach_agent_env) is tested on its own.
+target_include_directories(agent_env_test PRIVATE ${REACH_SOURCE_ROOT}/rl_client/env/src)
 target_link_libraries(agent_env_test PRIVATE reach_agent_env reach_common reach_test_server
-  GTest::gtest_main)
+  reach_proto gRPC::grpc++ GTest::gtest_main)
 target_compile_definitions(agent_env_test PRIVATE REACH_SERVER_BIN="$<TARGET_FILE:reach-server>")
 add_dependencies(agent_env_test reach-server)
 gtest_discover_tests(agent_env_test PROPERTIES TIMEOUT 300)
