@@ -70,7 +70,7 @@ void BM_CnnInference(benchmark::State& state) {
   reach::Rng rng(1);
   net.init(rng);
   const double macs = net.macsPerFrame();
-  CnnExtractor ex(std::move(net));
+  CnnExtractor ex(std::move(net), f.data->info().geometry);
   std::size_t i = 0;
   for (auto _ : state) {
     const Extraction e = ex.extract(f.frames[i++ % f.frames.size()]);

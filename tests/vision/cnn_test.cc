@@ -143,7 +143,8 @@ TEST(CnnOnServerFrames, LearnsToFindTheCylinderInTenShortEpochs) {
   CnnTrainOptions opt;
   opt.epochs = 10;
   std::vector<EpochLog> logs;
-  CnnExtractor extractor(trainCnn(set, opt, [&](const EpochLog& l) { logs.push_back(l); }));
+  CnnExtractor extractor(trainCnn(set, opt, [&](const EpochLog& l) { logs.push_back(l); }),
+                         Dataset::open((root / "train").string()).info().geometry);
   ASSERT_EQ(logs.size(), 10u);
   EXPECT_LT(logs.back().pixel_error, 0.25 * logs.front().pixel_error);
   const Dataset test = Dataset::open((root / "test").string());

@@ -82,8 +82,8 @@ CnnLocator loadCnnModel(const std::string& path, int max_batch) {
   }
 }
 
-CnnExtractor::CnnExtractor(CnnLocator model, CnnExtractorConfig config)
-    : model_(std::move(model)), config_(config) {}
+CnnExtractor::CnnExtractor(CnnLocator model, CylinderGeometry geometry, CnnExtractorConfig config)
+    : model_(std::move(model)), geometry_(geometry), config_(config) {}
 
 Extraction CnnExtractor::extract(const Frame& frame) {
   frame.validate();
@@ -99,7 +99,9 @@ Extraction CnnExtractor::extract(const Frame& frame) {
   Extraction out;
   out.pixel = model_.pixel(0);
   out.visible_fraction = model_.visible(0);
-  const double z = model_.z(0);
+  const double upright = geometry_.uprightCentreZ(), lying = geometry_.lyingCentreZ();
+  out.lying = std::abs(model_.z(0) - lying) < std::abs(model_.z(0) - upright);
+  const double z = out.lying ? lying : upright;
   const auto p = frame.view.unproject(out.pixel, z);
   if (p) out.position = *p;
   out.pixels = 1;  // the CNN always points somewhere
@@ -107,7 +109,6 @@ Extraction CnnExtractor::extract(const Frame& frame) {
   // Pixels of spread as metres on the table, for the report.
   out.uncertainty =
       spread * (frame.view.world_from_camera.translation().z() - z) / frame.view.intrinsics.fy;
-  out.lying = z < 0.5 * (c.z_reference + (c.z_reference - 0.03));
   if (out.visible_fraction < 0.05) {
     out.status = ExtractionStatus::kNoTarget;
     out.why = "the CNN sees no cylinder";

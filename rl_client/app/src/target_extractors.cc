@@ -30,7 +30,7 @@ std::unique_ptr<vision::TargetExtractor> makeTargetExtractor(const std::string& 
       throw std::invalid_argument(
           "--target-from cnn needs --cnn-model FILE (reach-vision train-cnn)");
     }
-    return std::make_unique<vision::CnnExtractor>(vision::loadCnnModel(cnn_model));
+    return std::make_unique<vision::CnnExtractor>(vision::loadCnnModel(cnn_model), *env.geometry);
   }
   throw std::invalid_argument("unknown target source '" + kind + "'; use truth, classical or cnn");
 }

@@ -77,7 +77,7 @@ std::unique_ptr<TargetExtractor> makeExtractor(const std::string& method, const 
                                                const std::string& model) {
   if (method == "cnn") {
     if (model.empty()) throw std::invalid_argument("--method cnn needs --model FILE");
-    return std::make_unique<CnnExtractor>(loadCnnModel(model));
+    return std::make_unique<CnnExtractor>(loadCnnModel(model), data.info().geometry);
   }
   const Dataset bg_data = background_data.empty() ? data : Dataset::open(background_data);
   return std::make_unique<ClassicalExtractor>(backgroundOf(bg_data), data.info().geometry);
@@ -213,13 +213,14 @@ int runTrainCnn(TrainArgs a) {
   }
   std::printf("training on %zu frames (%dx%d), %d epochs, batch %d, %d threads\n", set.size(),
               set.width, set.height, a.options.epochs, a.options.batch, a.options.threads);
-  const CnnLocator model = trainCnn(set, a.options, [](const EpochLog& l) {
+  CnnLocator model = trainCnn(set, a.options, [](const EpochLog& l) {
     std::printf("epoch %3d  loss %.4f  pixel error %.3f  %.1f s\n", l.epoch, l.loss, l.pixel_error,
                 l.seconds);
     std::fflush(stdout);
   });
   saveCnnModel(a.out, model);
-  std::printf("model: %s\n", a.out.c_str());
+  std::printf("model: %s (%lld parameters, %.1f M multiply-adds per frame)\n", a.out.c_str(),
+              static_cast<long long>(model.numParams()), 1e-6 * model.macsPerFrame());
   return 0;
 }
 

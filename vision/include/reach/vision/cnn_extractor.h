@@ -1,8 +1,11 @@
 #pragma once
 // The CNN extractor: the locator (cnn_locator.h) run on one frame, its pixel turned into a
-// table position by a ray-plane intersection at the height it predicts, through the camera
-// the frame reports. It declines frames where it sees little of the cylinder or where its
-// attention is spread (no single place it is sure of).
+// table position by a ray-plane intersection at the height of the placement its height
+// readout points to (upright or lying: the table has no other), through the camera the frame
+// reports. Snapping matters beyond the estimate itself: agents trained on ground truth have
+// only ever seen the target at those heights (a 2 mm error in height sent the default SAC
+// agent tens of centimetres off). It declines frames where it sees little of the cylinder or where
+// its attention is spread (no single place it is sure of).
 #include <memory>
 #include <string>
 
@@ -24,12 +27,13 @@ CnnLocator loadCnnModel(const std::string& path, int max_batch = 1);
 
 class CnnExtractor final : public TargetExtractor {
  public:
-  explicit CnnExtractor(CnnLocator model, CnnExtractorConfig config = {});
+  CnnExtractor(CnnLocator model, CylinderGeometry geometry, CnnExtractorConfig config = {});
   Extraction extract(const Frame& frame) override;
   std::string name() const override { return "cnn"; }
 
  private:
   CnnLocator model_;
+  CylinderGeometry geometry_;
   CnnExtractorConfig config_;
 };
 
