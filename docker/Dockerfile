@@ -30,12 +30,10 @@ RUN REACH_JOBS="${JOBS}" \
 
 # ---- runtime: libraries both executables load (readelf -d NEEDED, mapped with dpkg -S) ----
 FROM ${BASE} AS runtime
-# gRPC + protobuf + abseil for the wire, yaml-cpp for configs, OpenCV for PNG encoding
-# (imgcodecs pulls GDAL and friends: most of the image size).
+# gRPC + protobuf + abseil for the wire, yaml-cpp for configs, libpng for frames and pictures.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 \
-      libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 libpng16-16 \
+      libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 libpng16-16 \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --user-group --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin reach
@@ -45,7 +43,7 @@ COPY --from=build /src/robots /opt/reach/robots
 # ---- server: reach-server (+ reach-health-probe, the health check) ----
 FROM runtime AS server
 # libegl-mesa0 + libgl1-mesa-dri: Mesa's EGL/llvmpipe driver, so the Camera RPC renders
-# without a GPU (the DRI part already comes with OpenCV's dependencies, so it costs little).
+# without a GPU (llvmpipe needs LLVM: about 140 MB of the image).
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libbullet3.24 liburdfdom-model3.0 libspdlog1.10 libfmt9 libegl1 libopengl0 \
@@ -64,6 +62,11 @@ CMD ["--listen", "0.0.0.0:50051", "--allow-remote", "--insecure", "--log-level",
 
 # ---- agent: reach-agent, the experiment configs and the replica-expanding entrypoint ----
 FROM runtime AS agent
+# OpenCV's core and imgproc: the vision layer's components and the pictures' drawing (no
+# image codecs: PNG files go through libpng).
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends libopencv-core406 libopencv-imgproc406 \
+ && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/bin/reach-agent /usr/local/bin/
 COPY --from=build /src/rl_client/experiments /opt/reach/experiments
 COPY docker/reach-train.sh /usr/local/bin/reach-train

@@ -63,12 +63,14 @@ table="$out/extraction.md"
 {
   echo "| test set | extractor | frames | declined | x mean / p95 / max (mm) | y mean / p95 / max (mm) | us/frame |"
   echo "|---|---|---|---|---|---|---|"
+  # The row of reach-vision extract's table (the lines after it count the declined frames).
+  row() { grep '^| \(classical\|cnn\) |' | tail -n 1; }
   for set in test_initial test_random test_on_side test_physical; do
-    "$vision" extract --data "$out/$set" --json "$out/${set}_classical.json" | tail -n 1 |
+    "$vision" extract --data "$out/$set" --json "$out/${set}_classical.json" | row |
       sed "s/^| classical/| $set | classical/"
     for n in 500 2000 8000; do
       "$vision" extract --data "$out/$set" --method cnn --model "$out/cnn_$n.bin" \
-        --json "$out/${set}_cnn_$n.json" | tail -n 1 | sed "s/^| cnn/| $set | cnn ($n frames)/"
+        --json "$out/${set}_cnn_$n.json" | row | sed "s/^| cnn/| $set | cnn ($n frames)/"
     done
   done
 } >"$table"

@@ -20,7 +20,7 @@ add_library(reach_agent_app STATIC
 target_include_directories(reach_agent_app PUBLIC include)
 target_link_libraries(reach_agent_app
   PUBLIC reach_rl reach_common reach_vision
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc)
 
 if(TARGET reach_agent_env)
   add_library(reach_agent_server_envs STATIC src/reach_env_provider.cc)

@@ -32,7 +32,7 @@ if(TARGET reach_agent_app)
     app_toy_provider.cc
     app_training_test.cc)
   target_link_libraries(agent_app_test PRIVATE
-    reach_agent_app reach_rl nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+    reach_agent_app reach_rl reach_common nlohmann_json::nlohmann_json
     GTest::gtest_main)
   target_compile_definitions(agent_app_test PRIVATE
     REACH_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/rl_client/experiments")

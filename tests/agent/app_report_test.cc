@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "app_toy_provider.h"
 #include "reach/agent/agent_factory.h"
@@ -15,6 +14,7 @@
 #include "reach/agent/pictures.h"
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
+#include "reach/common/png.h"
 #include "reach/common/rng.h"
 #include "scratch_dir.h"
 
@@ -146,10 +146,9 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
   std::string header;
   std::getline(md, header);
   EXPECT_EQ(header, "| algo | joints | reward | HER | avg d | 20cm | 10cm | episodes |");
-  const cv::Mat png = cv::imread(r.targets_picture, cv::IMREAD_COLOR);
-  ASSERT_FALSE(png.empty());
-  EXPECT_EQ(png.cols, kTargetsPictureWidth);
-  EXPECT_EQ(png.rows, kTargetsPictureHeight);
+  const png::RgbImage picture = png::readFile(r.targets_picture);
+  EXPECT_EQ(picture.width, kTargetsPictureWidth);
+  EXPECT_EQ(picture.height, kTargetsPictureHeight);
   EXPECT_TRUE(r.curves_picture.empty());  // no metrics CSV given
 }
 
@@ -175,16 +174,14 @@ TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
   const std::string targets = (d / "targets.png").string();
   writeTargetsPicture(targets, outcomes, "test");
   ASSERT_TRUE(isPng(targets));
-  const cv::Mat t = cv::imread(targets, cv::IMREAD_COLOR);
-  ASSERT_EQ(t.cols, kTargetsPictureWidth);
-  ASSERT_EQ(t.rows, kTargetsPictureHeight);
+  const png::RgbImage t = png::readFile(targets);
+  ASSERT_EQ(t.width, kTargetsPictureWidth);
+  ASSERT_EQ(t.height, kTargetsPictureHeight);
   // Coloured markers: some pixels are neither grey nor white.
   int coloured = 0;
-  for (int y = 0; y < t.rows; ++y) {
-    for (int x = 0; x < t.cols; ++x) {
-      const auto p = t.at<cv::Vec3b>(y, x);
-      coloured += (std::abs(p[0] - p[1]) > 40 || std::abs(p[1] - p[2]) > 40);
-    }
+  for (std::size_t i = 0; i + 2 < t.rgb.size(); i += 3) {
+    const int r = t.rgb[i], g = t.rgb[i + 1], b = t.rgb[i + 2];
+    coloured += (std::abs(r - g) > 40 || std::abs(g - b) > 40);
   }
   EXPECT_GT(coloured, 2000);
 
@@ -196,10 +193,12 @@ TEST(Pictures, ArePngsOfTheRightSizeWithContent) {
   const std::string curves = (d / "curves.png").string();
   writeLearningCurves(curves, rows, "test curves");
   ASSERT_TRUE(isPng(curves));
-  const cv::Mat c = cv::imread(curves, cv::IMREAD_COLOR);
-  EXPECT_EQ(c.cols, kCurvesPictureWidth);
-  EXPECT_EQ(c.rows, kCurvesPictureHeight);
-  EXPECT_LT(cv::mean(c)[0], 254.0);  // something was drawn
+  const png::RgbImage c = png::readFile(curves);
+  EXPECT_EQ(c.width, kCurvesPictureWidth);
+  EXPECT_EQ(c.height, kCurvesPictureHeight);
+  double sum = 0;
+  for (std::uint8_t v : c.rgb) sum += v;
+  EXPECT_LT(sum / static_cast<double>(c.rgb.size()), 254.0);  // something was drawn
 }
 
 TEST(Progress, RendersRateThresholdAndSuccess) {

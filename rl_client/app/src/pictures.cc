@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <vector>
 
 #include "reach/common/atomic_file.h"
+#include "reach/common/png.h"
 
 namespace reach::agent {
 namespace {
@@ -15,12 +16,18 @@ namespace {
 const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200), kWhite(255, 255, 255);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
-// A data rectangle mapped onto a pixel rectangle (y grows upward in data).
+// A data rectangle mapped onto a pixel rectangle (y grows upward in data); log_y: y0 > 0 and
+// the y axis is logarithmic.
 struct Axes {
   cv::Rect area;
   double x0, x1, y0, y1;
+  bool log_y = false;
+  double yFraction(double y) const {
+    if (!log_y) return (y - y0) / (y1 - y0);
+    return (std::log10(std::max(y, y0)) - std::log10(y0)) / (std::log10(y1) - std::log10(y0));
+  }
   cv::Point px(double x, double y) const {
-    const double u = (x - x0) / (x1 - x0), v = (y - y0) / (y1 - y0);
+    const double u = (x - x0) / (x1 - x0), v = yFraction(y);
     return {area.x + static_cast<int>(std::lround(u * area.width)),
             area.y + area.height - static_cast<int>(std::lround(v * area.height))};
   }
@@ -54,6 +61,23 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45,
   cv::putText(img, s, at, kFont, scale, kBlack, 1, cv::LINE_AA);
 }
 
+// 1, 2 and 5 times the powers of ten inside a log axis; steps of ys on a linear one.
+std::vector<double> yTicks(const Axes& a, double ys) {
+  std::vector<double> ticks;
+  if (!a.log_y) {
+    for (double y = std::ceil(a.y0 / ys) * ys; y <= a.y1 + 1e-9; y += ys) ticks.push_back(y);
+    return ticks;
+  }
+  for (double decade = std::pow(10.0, std::floor(std::log10(a.y0))); decade <= a.y1;
+       decade *= 10.0) {
+    for (double m : {1.0, 2.0, 5.0}) {
+      const double y = m * decade;
+      if (y >= a.y0 * (1 - 1e-9) && y <= a.y1 * (1 + 1e-9)) ticks.push_back(y);
+    }
+  }
+  return ticks;
+}
+
 void drawAxes(cv::Mat& img, const Axes& a, const std::string& xlabel, const std::string& ylabel,
               const std::string& title) {
   cv::rectangle(img, a.area, kBlack, 1);
@@ -64,7 +88,7 @@ void drawAxes(cv::Mat& img, const Axes& a, const std::string& xlabel, const std:
     cv::line(img, p, {p.x, p.y + 5}, kBlack, 1);
     text(img, label(x), {p.x, p.y + 20}, 0.4, true);
   }
-  for (double y = std::ceil(a.y0 / ys) * ys; y <= a.y1 + 1e-9; y += ys) {
+  for (double y : yTicks(a, ys)) {
     const cv::Point p = a.px(a.x0, y);
     cv::line(img, p, {a.area.x + a.area.width, p.y}, kGrey, 1);
     cv::line(img, {p.x - 5, p.y}, p, kBlack, 1);
@@ -97,11 +121,12 @@ cv::Vec3b colourOf(double fraction) {
   return rgb.at<cv::Vec3b>(0, 0);
 }
 
-void writePng(const std::string& path, const cv::Mat& img) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) throw std::runtime_error("PNG encoding failed: " + path);
-  writeFileAtomically(path,
-                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+// The pictures are drawn in OpenCV's BGR order; PNG files hold RGB.
+void writePng(const std::string& path, const cv::Mat& bgr) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const std::size_t bytes = rgb.total() * rgb.elemSize();
+  writeFileAtomically(path, png::encode(rgb.cols, rgb.rows, rgb.data, bytes));
 }
 
 void drawColourBar(cv::Mat& img, cv::Rect bar, double max_d) {
@@ -178,24 +203,37 @@ void writeLearningCurves(const std::string& path, const std::vector<MetricsRow>&
                          const std::string& title) {
   cv::Mat img(kCurvesPictureHeight, kCurvesPictureWidth, CV_8UC3, kWhite);
   const double last = rows.empty() ? 1.0 : std::max<double>(1.0, rows.back().episode);
-  double max_thr = 0.01, max_dist = 0.01;
+  // Threshold and distance on log axes: most of a run's progress (2 cm down to a few mm)
+  // happens after the first few thousand episodes, where a linear axis is flat.
+  double max_thr = 0.01, max_dist = 0.01, min_log = 1.0;
   for (const auto& r : rows) {
     max_thr = std::max(max_thr, r.threshold);
     max_dist = std::max(max_dist, r.rolling_distance);
+    for (double v : {r.threshold, r.rolling_distance}) {
+      if (v > 0) min_log = std::min(min_log, v);
+    }
   }
+  const double log_floor = std::pow(10.0, std::floor(std::log10(std::min(min_log, 0.005))));
   struct Panel {
     const char* ylabel;
-    double top;
+    double bottom, top;
+    bool log;
     double MetricsRow::*field;
     cv::Scalar colour;
   };
-  const Panel panels[] = {
-      {"success rate (rolling)", 1.0, &MetricsRow::rolling_success, cv::Scalar(60, 140, 30)},
-      {"threshold (m)", max_thr * 1.1, &MetricsRow::threshold, cv::Scalar(180, 90, 20)},
-      {"mean distance (m, rolling)", max_dist * 1.1, &MetricsRow::rolling_distance,
-       cv::Scalar(30, 30, 200)}};
+  const Panel panels[] = {{"success rate (rolling)", 0.0, 1.0, false, &MetricsRow::rolling_success,
+                           cv::Scalar(60, 140, 30)},
+                          {"threshold (m, log)", log_floor, max_thr * 1.25, true,
+                           &MetricsRow::threshold, cv::Scalar(180, 90, 20)},
+                          {"mean distance (m, rolling, log)", log_floor, max_dist * 1.25, true,
+                           &MetricsRow::rolling_distance, cv::Scalar(30, 30, 200)}};
   for (int k = 0; k < 3; ++k) {
-    const Axes a{cv::Rect(110, 50 + k * 285, 750, 215), 0.0, last, 0.0, panels[k].top};
+    const Axes a{cv::Rect(110, 50 + k * 285, 750, 215),
+                 0.0,
+                 last,
+                 panels[k].bottom,
+                 panels[k].top,
+                 panels[k].log};
     drawAxes(img, a, k == 2 ? "episodes" : "", panels[k].ylabel, k == 0 ? title : "");
     std::vector<cv::Point> line;
     line.reserve(rows.size());
