@@ -294,6 +294,20 @@ void computeMasks(const Frame& f, const std::vector<std::uint8_t>& bg, const Cla
 
 }  // namespace
 
+// The target's blob: the components that make it up and what the fits start from.
+struct ClassicalExtractor::Blob {
+  std::vector<int> labels;             // component labels (the largest first)
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, end exclusive
+  double pixels = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // sub-pixel, over pixel centres
+  double angle = 0.0;         // of its long axis in the image (second moments)
+  double group_radius = 0.0;  // pixels: one cylinder, lying, spans no more
+  bool flat_cap = false;      // its bright part is evenly lit: an upright cylinder's cap
+  bool contains(int label) const {
+    return label != 0 && std::find(labels.begin(), labels.end(), label) != labels.end();
+  }
+};
+
 Extraction ClassicalExtractor::extract(const Frame& frame) {
   frame.validate();
   if (frame.view.width != background_.width() || frame.view.height != background_.height()) {
@@ -302,75 +316,97 @@ Extraction ClassicalExtractor::extract(const Frame& frame) {
         " pixels does not match the background's " + std::to_string(background_.width()) + "x" +
         std::to_string(background_.height()));
   }
-  Scratch& s = *scratch_;
-  const std::vector<std::uint8_t>& bg = background_.mean();
-  targetMask(frame, bg, config_, stages_.target);
+  targetMask(frame, background_.mean(), config_, stages_.target);
   stages_.width = frame.view.width;
   stages_.height = frame.view.height;
   stages_.outline = ConvexPolygon{};
-  const int w = frame.view.width, h = frame.view.height;
   Extraction out;
+  Blob blob;
+  if (!findBlob(frame, blob, out)) return out;
+  measureBlob(frame, blob);
+  stages_.centroid = blob.centroid;
+  out.pixels = static_cast<int>(blob.pixels);
+  bool ambiguous = false;
+  const Fit best = fitBlob(frame, blob, &ambiguous);
+  stages_.outline = best.outline;
+  out.position = best.pose.centre;
+  out.pixel = frame.view.project(best.pose.centre).value_or(blob.centroid);
+  out.lying = best.lying;
+  out.yaw = best.yaw;
+  out.visible_fraction = best.visible;
+  out.uncertainty = best.uncertainty;
+  judge(best, ambiguous, out);
+  return out;
+}
 
-  // Components of the target mask; the largest one and those close enough to be the same
-  // cylinder seen in pieces (the arm across it) form the target.
-  cv::Mat target(h, w, CV_8U, stages_.target.data());
+// Components of the target mask: the largest, and those close enough to be the same cylinder
+// seen in pieces (the arm across it). false (out says why) when there is no target or a
+// second one too far away.
+bool ClassicalExtractor::findBlob(const Frame& frame, Blob& blob, Extraction& out) {
+  Scratch& s = *scratch_;
+  cv::Mat target(frame.view.height, frame.view.width, CV_8U, stages_.target.data());
   const int n = cv::connectedComponentsWithStats(target, s.labels, s.stats, s.centroids, 8, CV_32S);
+  const auto area = [&](int l) { return s.stats.at<int>(l, cv::CC_STAT_AREA); };
   int largest = 0;
   for (int l = 1; l < n; ++l) {
-    if (largest == 0 ||
-        s.stats.at<int>(l, cv::CC_STAT_AREA) > s.stats.at<int>(largest, cv::CC_STAT_AREA)) {
-      largest = l;
-    }
+    if (largest == 0 || area(l) > area(largest)) largest = l;
   }
-  if (largest == 0 || s.stats.at<int>(largest, cv::CC_STAT_AREA) < config_.min_blob_pixels) {
+  if (largest == 0 || area(largest) < config_.min_blob_pixels) {
     out.status = ExtractionStatus::kNoTarget;
-    computeMasks(frame, bg, config_, stages_);
+    computeMasks(frame, background_.mean(), config_, stages_);
     int occluded = 0;
     for (std::uint8_t o : stages_.occluder) occluded += o != 0;
     out.why = "no target-coloured pixels differ from the background" +
               (occluded > 0 ? "; the arm (" + std::to_string(occluded) +
                                   " changed pixels) may cover the target"
                             : std::string());
-    return out;
+    return false;
   }
-  const Eigen::Vector2d lc(s.centroids.at<double>(largest, 0), s.centroids.at<double>(largest, 1));
-  const std::optional<Eigen::Vector3d> ground =
-      frame.view.unproject(lc + Eigen::Vector2d(0.5, 0.5), geometry_.table_z);
-  const double depth = ground ? (*ground - frame.view.world_from_camera.translation()).norm()
-                              : frame.view.world_from_camera.translation().z() - geometry_.table_z;
-  // One cylinder, lying, spans at most its length and a diameter.
-  const double group_radius =
-      frame.view.intrinsics.fy * (geometry_.length + 2 * geometry_.radius) / depth;
-  s.group.assign(1, largest);
-  for (int l = 1; l < n; ++l) {
-    if (l == largest || s.stats.at<int>(l, cv::CC_STAT_AREA) < config_.min_blob_pixels) continue;
-    const Eigen::Vector2d c(s.centroids.at<double>(l, 0), s.centroids.at<double>(l, 1));
-    if ((c - lc).norm() <= group_radius) {
-      s.group.push_back(l);
-    } else {
-      out.status = ExtractionStatus::kSeveralBlobs;
-      out.why = "two target-coloured blobs " + std::to_string(std::lround((c - lc).norm())) +
-                " pixels apart, too far to be one cylinder";
-      return out;
-    }
-  }
-
-  // The blob's sub-pixel centroid (first moments over pixel centres) and its second moments.
-  int x0 = w, y0 = h, x1 = 0, y1 = 0;
-  for (int l : s.group) {
-    x0 = std::min(x0, s.stats.at<int>(l, cv::CC_STAT_LEFT));
-    y0 = std::min(y0, s.stats.at<int>(l, cv::CC_STAT_TOP));
-    x1 = std::max(x1, s.stats.at<int>(l, cv::CC_STAT_LEFT) + s.stats.at<int>(l, cv::CC_STAT_WIDTH));
-    y1 = std::max(y1, s.stats.at<int>(l, cv::CC_STAT_TOP) + s.stats.at<int>(l, cv::CC_STAT_HEIGHT));
-  }
-  const auto inGroup = [&](int label) {
-    return label != 0 && std::find(s.group.begin(), s.group.end(), label) != s.group.end();
+  const auto centre = [&](int l) {
+    return Eigen::Vector2d(s.centroids.at<double>(l, 0), s.centroids.at<double>(l, 1));
   };
+  const auto ground =
+      frame.view.unproject(centre(largest) + Eigen::Vector2d(0.5, 0.5), geometry_.table_z);
+  const Eigen::Vector3d eye = frame.view.world_from_camera.translation();
+  const double depth = ground ? (*ground - eye).norm() : eye.z() - geometry_.table_z;
+  blob.group_radius = frame.view.intrinsics.fy * (geometry_.length + 2 * geometry_.radius) / depth;
+  blob.labels.assign(1, largest);
+  for (int l = 1; l < n; ++l) {
+    if (l == largest || area(l) < config_.min_blob_pixels) continue;
+    const double apart = (centre(l) - centre(largest)).norm();
+    if (apart > blob.group_radius) {
+      out.status = ExtractionStatus::kSeveralBlobs;
+      out.why = "two target-coloured blobs " + std::to_string(std::lround(apart)) +
+                " pixels apart, too far to be one cylinder";
+      return false;
+    }
+    blob.labels.push_back(l);
+  }
+  return true;
+}
+
+// Bounding box, moments and the cap's pixels (lit from above, an upright cylinder's cap is
+// its brightest part and its side darker: where the cap's rim runs inside the blob, it is
+// one more edge to fit).
+void ClassicalExtractor::measureBlob(const Frame& frame, Blob& blob) {
+  Scratch& s = *scratch_;
+  const int w = frame.view.width;
+  blob.x0 = w;
+  blob.y0 = frame.view.height;
+  for (int l : blob.labels) {
+    const int left = s.stats.at<int>(l, cv::CC_STAT_LEFT),
+              top = s.stats.at<int>(l, cv::CC_STAT_TOP);
+    blob.x0 = std::min(blob.x0, left);
+    blob.y0 = std::min(blob.y0, top);
+    blob.x1 = std::max(blob.x1, left + s.stats.at<int>(l, cv::CC_STAT_WIDTH));
+    blob.y1 = std::max(blob.y1, top + s.stats.at<int>(l, cv::CC_STAT_HEIGHT));
+  }
   double m0 = 0, mu = 0, mv = 0, muu = 0, mvv = 0, muv = 0;
-  for (int r = y0; r < y1; ++r) {
+  int brightest = 0;
+  for (int r = blob.y0; r < blob.y1; ++r) {
     const int* row = s.labels.ptr<int>(r);
-    for (int c = x0; c < x1; ++c) {
-      if (!inGroup(row[c])) continue;
+    for (int c = blob.x0; c < blob.x1; ++c) {
+      if (!blob.contains(row[c])) continue;
       const double u = c + 0.5, v = r + 0.5;
       m0 += 1;
       mu += u;
@@ -378,88 +414,78 @@ Extraction ClassicalExtractor::extract(const Frame& frame) {
       muu += u * u;
       mvv += v * v;
       muv += u * v;
+      brightest = std::max(brightest, brightness(frame, w, r, c));
     }
   }
-  const Eigen::Vector2d centroid(mu / m0, mv / m0);
-  // Lit from above, an upright cylinder's cap is its brightest part and its side darker:
-  // where the cap's rim runs inside the blob, it is one more edge to fit.
-  int brightest = 0;
-  for (int r = y0; r < y1; ++r) {
-    const int* row = s.labels.ptr<int>(r);
-    for (int c = x0; c < x1; ++c) {
-      if (inGroup(row[c])) brightest = std::max(brightest, brightness(frame, w, r, c));
-    }
-  }
+  blob.pixels = m0;
+  blob.centroid = {mu / m0, mv / m0};
+  const Eigen::Vector2d& g = blob.centroid;
+  blob.angle = 0.5 * std::atan2(2 * (muv / m0 - g.x() * g.y()),
+                                (muu / m0 - g.x() * g.x()) - (mvv / m0 - g.y() * g.y()));
   s.known_cap.clear();
   int cap_pixels = 0, dimmest_cap = brightest;
-  for (int r = y0; r < y1; ++r) {
+  for (int r = blob.y0; r < blob.y1; ++r) {
     const int* row = s.labels.ptr<int>(r);
-    for (int c = x0; c < x1; ++c) {
-      if (!inGroup(row[c])) continue;
+    for (int c = blob.x0; c < blob.x1; ++c) {
+      if (!blob.contains(row[c])) continue;
       const int b = brightness(frame, w, r, c);
       const bool cap = b >= config_.cap_brightness * brightest;
       s.known_cap.push_back({{c + 0.5, r + 0.5}, cap ? 1.0 : 0.0});
-      if (cap) {
-        ++cap_pixels;
-        dimmest_cap = std::min(dimmest_cap, b);
-      }
+      cap_pixels += cap;
+      if (cap) dimmest_cap = std::min(dimmest_cap, b);
     }
   }
   // A flat face under one light is evenly lit; a lying cylinder's curved top is not.
-  const bool flat_cap = cap_pixels >= 4 && brightest - dimmest_cap <= config_.flat_cap_levels;
-  stages_.centroid = centroid;
-  out.pixels = static_cast<int>(m0);
-  const double cuu = muu / m0 - centroid.x() * centroid.x();
-  const double cvv = mvv / m0 - centroid.y() * centroid.y();
-  const double cuv = muv / m0 - centroid.x() * centroid.y();
-  const double image_angle = 0.5 * std::atan2(2 * cuv, cuu - cvv);
+  blob.flat_cap = cap_pixels >= 4 && brightest - dimmest_cap <= config_.flat_cap_levels;
+}
 
-  // Known pixels around the blob; beyond them lies only background the fit cannot reach.
-  const auto collectKnown = [&](int pad) {
-    const int rx0 = std::max(0, x0 - pad), ry0 = std::max(0, y0 - pad);
-    const int rx1 = std::min(w, x1 + pad), ry1 = std::min(h, y1 + pad);
-    s.known.clear();
-    for (int r = ry0; r < ry1; ++r) {
-      const int* row = s.labels.ptr<int>(r);
-      for (int c = rx0; c < rx1; ++c) {
-        const std::size_t i = static_cast<std::size_t>(r) * w + c;
-        const bool inside = inGroup(row[c]);
-        // Unknown: other target pixels, and pixels the arm changed (it may hide the target).
-        if (!inside && (stages_.target[i] ||
-                        differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold)) {
-          continue;
-        }
-        s.known.push_back({{c + 0.5, r + 0.5}, inside ? 1.0 : 0.0});
+// Known pixels within pad of the blob's box (beyond them lies only background the fit cannot
+// reach): the blob's inside, plain background outside. Other target pixels and pixels the
+// arm changed are unknown: the arm may hide the target there.
+void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int pad) {
+  Scratch& s = *scratch_;
+  const int w = frame.view.width, h = frame.view.height;
+  const std::vector<std::uint8_t>& bg = background_.mean();
+  const int rx0 = std::max(0, blob.x0 - pad), ry0 = std::max(0, blob.y0 - pad);
+  const int rx1 = std::min(w, blob.x1 + pad), ry1 = std::min(h, blob.y1 + pad);
+  s.known.clear();
+  for (int r = ry0; r < ry1; ++r) {
+    const int* row = s.labels.ptr<int>(r);
+    for (int c = rx0; c < rx1; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r) * w + c;
+      const bool inside = blob.contains(row[c]);
+      if (!inside && (stages_.target[i] ||
+                      differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold)) {
+        continue;
       }
+      s.known.push_back({{c + 0.5, r + 0.5}, inside ? 1.0 : 0.0});
     }
-  };
-  collectKnown(kUprightPad);
-  Fit upright = fitUpright(frame.view, centroid);
-  Fit best = upright;
-  bool ambiguous = false;
-  // A lying cylinder covers about twice an upright one's area; try it when the blob is
-  // larger than an upright outline or the upright outline does not fit.
-  const bool try_lying = m0 > 1.3 * upright.outline.area() ||
-                         upright.inconsistency > 0.5 * config_.max_inconsistency ||
-                         (upright.visible < 0.9 && !flat_cap);
-  if (try_lying) {
-    // A lying cylinder partly under the arm may reach half its length beyond the blob.
-    collectKnown(static_cast<int>(std::ceil(0.5 * group_radius)) + kUprightPad);
-    Fit lying = fitLying(frame.view, centroid, image_angle);
-    if (lying.inconsistency < upright.inconsistency) best = lying;
-    // Part of the blob under the arm: both shapes may explain what is visible.
-    ambiguous =
-        upright.inconsistency <= config_.max_inconsistency &&
-        lying.inconsistency <= config_.max_inconsistency &&
-        (upright.pose.centre - lying.pose.centre).head<2>().norm() > config_.max_uncertainty;
   }
-  stages_.outline = best.outline;
-  out.position = best.pose.centre;
-  out.pixel = frame.view.project(best.pose.centre).value_or(centroid);
-  out.lying = best.lying;
-  out.yaw = best.yaw;
-  out.visible_fraction = best.visible;
-  out.uncertainty = best.uncertainty;
+}
+
+// The upright fit, and the lying one where the blob may be lying: larger than an upright
+// outline (a lying cylinder covers about twice the area), not fitting it, or partly hidden
+// without an upright cap to tell. *ambiguous: both fit what is visible, far apart.
+ClassicalExtractor::Fit ClassicalExtractor::fitBlob(const Frame& frame, const Blob& blob,
+                                                    bool* ambiguous) {
+  collectKnown(frame, blob, kUprightPad);
+  const Fit upright = fitUpright(frame.view, blob.centroid);
+  *ambiguous = false;
+  const bool try_lying = blob.pixels > 1.3 * upright.outline.area() ||
+                         upright.inconsistency > 0.5 * config_.max_inconsistency ||
+                         (upright.visible < 0.9 && !blob.flat_cap);
+  if (!try_lying) return upright;
+  // A lying cylinder partly under the arm may reach half its length beyond the blob.
+  collectKnown(frame, blob, static_cast<int>(std::ceil(0.5 * blob.group_radius)) + kUprightPad);
+  const Fit lying = fitLying(frame.view, blob.centroid, blob.angle);
+  *ambiguous = !blob.flat_cap && upright.inconsistency <= config_.max_inconsistency &&
+               lying.inconsistency <= config_.max_inconsistency &&
+               (upright.pose.centre - lying.pose.centre).head<2>().norm() > config_.max_uncertainty;
+  return lying.inconsistency < upright.inconsistency ? lying : upright;
+}
+
+// Found, or declined with the reason a person can act on.
+void ClassicalExtractor::judge(const Fit& best, bool ambiguous, Extraction& out) const {
   if (best.visible < config_.min_visible_fraction) {
     out.status = ExtractionStatus::kMostlyHidden;
     out.why = "only " + std::to_string(std::lround(100 * best.visible)) +
@@ -479,7 +505,6 @@ Extraction ClassicalExtractor::extract(const Frame& frame) {
   } else {
     out.status = ExtractionStatus::kFound;
   }
-  return out;
 }
 
 ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,

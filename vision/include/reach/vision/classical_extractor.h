@@ -52,6 +52,12 @@ class ClassicalExtractor final : public TargetExtractor {
  private:
   struct Fit;
   struct Scratch;
+  struct Blob;
+  bool findBlob(const Frame& frame, Blob& blob, Extraction& out);
+  void measureBlob(const Frame& frame, Blob& blob);
+  void collectKnown(const Frame& frame, const Blob& blob, int pad);
+  Fit fitBlob(const Frame& frame, const Blob& blob, bool* ambiguous);
+  void judge(const Fit& best, bool ambiguous, Extraction& out) const;
   Fit fitUpright(const CameraView& view, const Eigen::Vector2d& centroid);
   Fit fitLying(const CameraView& view, const Eigen::Vector2d& centroid, double image_angle);
   // Residuals of the outline's area coverage against the known pixels' labels.
