@@ -18,10 +18,6 @@ nn::Conv2dShape shape(int in, int out, int k, int stride, int pad, int h, int w)
   return s;
 }
 
-// Whether the cylinder is whole needs a wider view than the heat's 11 pixels: the visible
-// share is read from a 5x5 head (19 pixels), which sees an arm beside the blob.
-constexpr int kVisibleKernel = 5;
-
 // The stride-2 map's cell (i, j) is centred on input pixel (2i, 2j): centre 2j + 0.5.
 nn::SoftArgmaxOptions gridOptions() {
   nn::SoftArgmaxOptions o;
@@ -42,9 +38,7 @@ BasicCnnLocator<T>::BasicCnnLocator(const CnnConfig& c, int max_batch)
       conv3_(shape(c.channels2, c.channels3, 3, 1, 1, conv2_.shape().outHeight(),
                    conv2_.shape().outWidth())),
       heat_(shape(c.channels3, 1, 1, 1, 0, conv3_.shape().outHeight(), conv3_.shape().outWidth())),
-      heads_{nn::Conv2d<T>(heat_.shape()),
-             nn::Conv2d<T>(shape(c.channels3, 1, kVisibleKernel, 1, kVisibleKernel / 2,
-                                 conv3_.shape().outHeight(), conv3_.shape().outWidth()))},
+      heads_{nn::Conv2d<T>(heat_.shape()), nn::Conv2d<T>(heat_.shape())},
       softargmax_(1, conv3_.shape().outHeight(), conv3_.shape().outWidth(), max_batch,
                   gridOptions()) {
   if (c.width < 8 || c.height < 8) throw std::invalid_argument("CnnLocator: frames too small");
