@@ -12,6 +12,7 @@
 
 #include "finite_difference.h"
 #include "reach/nn/simd_dispatch.h"
+#include "simd_paths.h"
 #include "temp_path.h"
 
 namespace reach::nn {
@@ -159,22 +160,8 @@ TEST(Conv2d, GradientsAccumulateUntilZeroGrad) {
   EXPECT_EQ(conv.dW.norm() + conv.db.norm(), 0.0);
 }
 
-std::vector<simd::Path> availablePaths() {
-  std::vector<simd::Path> paths{simd::Path::kGeneric};
-  if (simd::avx2Supported()) paths.push_back(simd::Path::kAvx2);
-  return paths;
-}
-
-class PathGuard {
- public:
-  explicit PathGuard(simd::Path path) : previous_(simd::setActivePath(path)) {}
-  ~PathGuard() { simd::setActivePath(previous_); }
-  PathGuard(const PathGuard&) = delete;
-  PathGuard& operator=(const PathGuard&) = delete;
-
- private:
-  simd::Path previous_;
-};
+using test::availablePaths;
+using test::PathGuard;
 
 // Worst difference relative to the reference's largest entry.
 double relativeDiff(const MatF& got, const MatD& want) {

@@ -12,6 +12,7 @@
 #include "reach/nn/dense.h"
 #include "reach/nn/mlp.h"
 #include "reach/nn/simd_dispatch.h"
+#include "simd_paths.h"
 
 namespace reach::nn {
 namespace {
@@ -19,23 +20,8 @@ namespace {
 using MatD = Mat<double>;
 using MatF = Mat<float>;
 
-std::vector<simd::Path> availablePaths() {
-  std::vector<simd::Path> paths{simd::Path::kGeneric};
-  if (simd::avx2Supported()) paths.push_back(simd::Path::kAvx2);
-  return paths;
-}
-
-// Restores the process-wide path whatever the test does.
-class PathGuard {
- public:
-  explicit PathGuard(simd::Path path) : previous_(simd::setActivePath(path)) {}
-  ~PathGuard() { simd::setActivePath(previous_); }
-  PathGuard(const PathGuard&) = delete;
-  PathGuard& operator=(const PathGuard&) = delete;
-
- private:
-  simd::Path previous_;
-};
+using test::availablePaths;
+using test::PathGuard;
 
 // Entries in [-1, 1], about a third of them negative enough to exercise the ReLU.
 MatF randomMat(Eigen::Index r, Eigen::Index c, Rng& rng) {

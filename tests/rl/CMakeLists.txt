@@ -9,6 +9,8 @@ add_executable(rl_test
   dropped_episode_test.cc
   training_options_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)
+# The finite-difference helpers of the layer tests.
+target_include_directories(rl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../nn)
 gtest_discover_tests(rl_test PROPERTIES LABELS rl DISCOVERY_TIMEOUT 30)
 # Again on the portable kernels: by default the float networks take the AVX2 path where the
 # CPU has it, so the Eigen fallback would otherwise go untested on such machines.

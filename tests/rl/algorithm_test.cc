@@ -160,7 +160,7 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
     ToyArmConfig env_cfg;
     auto c = toyConfig(env_cfg);
     c.learning_starts = 100;
-    const std::string path = test::tempPath("ckpt.bin");
+    const std::string path = nn::test::tempPath("ckpt.bin");
     auto env_a = makeEnv(env_cfg, 1, 5);
     auto a = makeAgent(algo, c);
     a->learn(*env_a, 300);
@@ -181,7 +181,7 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
 TEST(Checkpoint, WrongAlgorithmIsRejected) {
   ToyArmConfig env_cfg;
   auto c = toyConfig(env_cfg);
-  const std::string path = test::tempPath("td3.bin");
+  const std::string path = nn::test::tempPath("td3.bin");
   Td3(c).save(path);
   Sac sac(c);
   EXPECT_THROW(sac.load(path), std::runtime_error);

@@ -7,37 +7,15 @@
 #include <functional>
 #include <numbers>
 
+#include "finite_difference.h"
 #include "reach/common/rng.h"
 
 namespace reach::rl {
 namespace {
 
-using MatD = Mat<double>;
-
-// Central differences of scalar f over every entry of x, compared with analytic.
-double maxRelativeError(MatD& x, const MatD& analytic, const std::function<double()>& f) {
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double saved = x.data()[i];
-    x.data()[i] = saved + h;
-    const double up = f();
-    x.data()[i] = saved - h;
-    const double down = f();
-    x.data()[i] = saved;
-    const double numeric = (up - down) / (2 * h);
-    const double a = analytic.data()[i];
-    const double denom = std::max({std::abs(numeric), std::abs(a), 1e-3});
-    worst = std::max(worst, std::abs(numeric - a) / denom);
-  }
-  return worst;
-}
-
-MatD randomMat(int r, int c, Rng& rng) {
-  MatD m(r, c);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
-  return m;
-}
+using nn::test::MatD;
+using nn::test::maxRelativeError;
+using nn::test::randomMat;
 
 TEST(SquashedGaussianGradient, LogProbAndActionMatchFiniteDifferences) {
   Rng rng(6);
