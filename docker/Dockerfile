@@ -27,10 +27,18 @@ RUN REACH_JOBS="${JOBS}" \
     REACH_CMAKE_ARGS="-DREACH_BUILD_TESTS=OFF -DREACH_BUILD_BENCH=OFF" \
     /src/scripts/setup.sh /src/build reach-server reach-agent reach-health-probe \
  && strip /src/build/bin/reach-server /src/build/bin/reach-agent /src/build/bin/reach-health-probe
+# The agent's shared libraries, as the loader resolves them (all but the C and C++ runtimes,
+# which the base has). Packages would bring what the libraries' packages depend on beyond
+# what they load: libopencv-core406 alone pulls Mesa and LLVM (libGLX's vendor), 200 MB that
+# reach-agent never loads.
+RUN mkdir -p /opt/agent-libs \
+ && ldd /src/build/bin/reach-agent | awk '/=> \// {print $3}' \
+    | grep -Ev '/(ld-linux|libc|libm|libpthread|libdl|librt|libstdc\+\+|libgcc_s)[.-]' \
+    | xargs -r -I{} cp -L {} /opt/agent-libs/
 
-# ---- runtime: libraries both executables load (readelf -d NEEDED, mapped with dpkg -S) ----
+# ---- runtime of the server: the libraries it loads (readelf -d NEEDED, mapped with dpkg -S) ----
 FROM ${BASE} AS runtime
-# gRPC + protobuf + abseil for the wire, yaml-cpp for configs, libpng for frames and pictures.
+# gRPC + protobuf + abseil for the wire, yaml-cpp for configs, libpng for frames.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 libpng16-16 \
@@ -61,12 +69,11 @@ ENTRYPOINT ["reach-server"]
 CMD ["--listen", "0.0.0.0:50051", "--allow-remote", "--insecure", "--log-level", "info"]
 
 # ---- agent: reach-agent, the experiment configs and the replica-expanding entrypoint ----
-FROM runtime AS agent
-# OpenCV's core and imgproc: the vision layer's components and the pictures' drawing (no
-# image codecs: PNG files go through libpng).
-RUN apt-get update \
- && apt-get install -y --no-install-recommends libopencv-core406 libopencv-imgproc406 \
- && rm -rf /var/lib/apt/lists/*
+FROM ${BASE} AS agent
+COPY --from=build /opt/agent-libs /usr/local/lib/reach
+RUN echo /usr/local/lib/reach > /etc/ld.so.conf.d/reach.conf && ldconfig \
+ && useradd --system --uid 10001 --user-group --home-dir /nonexistent --no-create-home \
+      --shell /usr/sbin/nologin reach
 COPY --from=build /src/build/bin/reach-agent /usr/local/bin/
 COPY --from=build /src/rl_client/experiments /opt/reach/experiments
 COPY docker/reach-train.sh /usr/local/bin/reach-train
