@@ -27,36 +27,27 @@ RUN REACH_JOBS="${JOBS}" \
     REACH_CMAKE_ARGS="-DREACH_BUILD_TESTS=OFF -DREACH_BUILD_BENCH=OFF" \
     /src/scripts/setup.sh /src/build reach-server reach-agent reach-health-probe \
  && strip /src/build/bin/reach-server /src/build/bin/reach-agent /src/build/bin/reach-health-probe
-# The agent's shared libraries, as the loader resolves them (all but the C and C++ runtimes,
-# which the base has). Packages would bring what the libraries' packages depend on beyond
-# what they load: libopencv-core406 alone pulls Mesa and LLVM (libGLX's vendor), 200 MB that
-# reach-agent never loads.
-RUN mkdir -p /opt/agent-libs \
- && ldd /src/build/bin/reach-agent | awk '/=> \// {print $3}' \
-    | grep -Ev '/(ld-linux|libc|libm|libpthread|libdl|librt|libstdc\+\+|libgcc_s)[.-]' \
-    | xargs -r -I{} cp -L {} /opt/agent-libs/
+# Each image's shared libraries, as the loader resolves them (docker/collect-libs.sh).
+COPY docker/collect-libs.sh /src/docker/collect-libs.sh
+RUN /src/docker/collect-libs.sh /opt/libs/server /src/build/bin/reach-server \
+      /src/build/bin/reach-health-probe \
+ && /src/docker/collect-libs.sh /opt/libs/agent /src/build/bin/reach-agent
 
-# ---- runtime of the server: the libraries it loads (readelf -d NEEDED, mapped with dpkg -S) ----
+# ---- runtime: the base, the unprivileged user and the loader's path to the libraries ----
 FROM ${BASE} AS runtime
-# gRPC + protobuf + abseil for the wire, yaml-cpp for configs, libpng for frames.
-RUN apt-get update \
- && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 libpng16-16 \
- && rm -rf /var/lib/apt/lists/* \
+RUN echo /usr/local/lib/reach > /etc/ld.so.conf.d/reach.conf \
  && useradd --system --uid 10001 --user-group --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin reach
-ENV REACH_ROBOTS_DIR=/opt/reach/robots
-COPY --from=build /src/robots /opt/reach/robots
 
 # ---- server: reach-server (+ reach-health-probe, the health check) ----
+# Camera frames come from the CPU rasteriser (--renderer auto finds no EGL driver here): no
+# Mesa, no LLVM. A derived image that installs an EGL driver (libegl-mesa0 libgl1-mesa-dri,
+# or a GPU's) renders with OpenGL instead.
 FROM runtime AS server
-# libegl-mesa0 + libgl1-mesa-dri: Mesa's EGL/llvmpipe driver, so the Camera RPC renders
-# without a GPU (llvmpipe needs LLVM: about 140 MB of the image).
-RUN apt-get update \
- && apt-get install -y --no-install-recommends \
-      libbullet3.24 liburdfdom-model3.0 libspdlog1.10 libfmt9 libegl1 libopengl0 \
-      libegl-mesa0 libgl1-mesa-dri \
- && rm -rf /var/lib/apt/lists/*
+COPY --from=build /opt/libs/server /usr/local/lib/reach
+RUN ldconfig
+ENV REACH_ROBOTS_DIR=/opt/reach/robots
+COPY --from=build /src/robots /opt/reach/robots
 COPY --from=build /src/build/bin/reach-server /src/build/bin/reach-health-probe /usr/local/bin/
 USER 10001:10001
 EXPOSE 50051
@@ -69,11 +60,9 @@ ENTRYPOINT ["reach-server"]
 CMD ["--listen", "0.0.0.0:50051", "--allow-remote", "--insecure", "--log-level", "info"]
 
 # ---- agent: reach-agent, the experiment configs and the replica-expanding entrypoint ----
-FROM ${BASE} AS agent
-COPY --from=build /opt/agent-libs /usr/local/lib/reach
-RUN echo /usr/local/lib/reach > /etc/ld.so.conf.d/reach.conf && ldconfig \
- && useradd --system --uid 10001 --user-group --home-dir /nonexistent --no-create-home \
-      --shell /usr/sbin/nologin reach
+FROM runtime AS agent
+COPY --from=build /opt/libs/agent /usr/local/lib/reach
+RUN ldconfig
 COPY --from=build /src/build/bin/reach-agent /usr/local/bin/
 COPY --from=build /src/rl_client/experiments /opt/reach/experiments
 COPY docker/reach-train.sh /usr/local/bin/reach-train

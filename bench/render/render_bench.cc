@@ -52,8 +52,11 @@ std::vector<PosedShape> taskScene() {
   return scene;
 }
 
-void renderLoop(benchmark::State& state, int width, int height, bool with_depth) {
-  const auto renderer = reach::render::Renderer::create();
+using Backend = reach::render::Renderer::Backend;
+
+void renderLoop(benchmark::State& state, int width, int height, bool with_depth,
+                Backend backend = Backend::kOpenGl) {
+  const auto renderer = reach::render::Renderer::create(backend);
   const std::vector<PosedShape> scene = taskScene();
   reach::CameraParams camera;
   camera.width = width;
@@ -79,6 +82,13 @@ BENCHMARK(BM_RenderWithDepth)->Arg(120)->Unit(benchmark::kMicrosecond)->UseRealT
 
 void BM_RenderVga(benchmark::State& state) { renderLoop(state, 640, 480, false); }
 BENCHMARK(BM_RenderVga)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The CPU rasteriser (reach-server --renderer cpu, or auto without EGL), one thread.
+void BM_RenderCpu(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  renderLoop(state, side, side, false, Backend::kCpu);
+}
+BENCHMARK(BM_RenderCpu)->Arg(120)->Arg(480)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // The per-frame floor: queue handoff, clear and readback with nothing to draw.
 void BM_RenderEmptyScene(benchmark::State& state) {

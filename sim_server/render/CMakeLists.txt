@@ -8,6 +8,7 @@ endif()
 
 add_library(reach_render STATIC
   src/camera_validation.cc
+  src/cpu_renderer.cc
   src/egl_context.cc
   src/framebuffer.cc
   src/gl_projection.cc

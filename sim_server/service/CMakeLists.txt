@@ -11,8 +11,8 @@ add_library(reach_service STATIC
   src/token_guard.cc)
 target_include_directories(reach_service PUBLIC include PRIVATE src)
 target_link_libraries(reach_service
-  PUBLIC reach_proto reach_sim reach_common
-  PRIVATE reach_render gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog Threads::Threads)
+  PUBLIC reach_proto reach_sim reach_render reach_common
+  PRIVATE gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog Threads::Threads)
 
 add_executable(reach-server src/server_main.cc)
 target_link_libraries(reach-server PRIVATE reach_service CLI11::CLI11 spdlog::spdlog yaml-cpp)

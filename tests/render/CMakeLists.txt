@@ -2,6 +2,7 @@ add_executable(render_test
   blob_position_test.cc
   camera_pose_test.cc
   concurrency_test.cc
+  cpu_renderer_test.cc
   depth_test.cc
   gl_projection_test.cc
   png_codec_test.cc

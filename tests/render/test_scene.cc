@@ -52,7 +52,7 @@ std::optional<Blob> findBlob(const Image& image, const PixelTest& test) {
 }
 
 Renderer& sharedRenderer() {
-  static const std::unique_ptr<Renderer> renderer = Renderer::create();
+  static const std::unique_ptr<Renderer> renderer = Renderer::create(Renderer::Backend::kOpenGl);
   return *renderer;
 }
 

@@ -32,7 +32,7 @@ struct Blob {
 };
 std::optional<Blob> findBlob(const Image& image, const PixelTest& test);
 
-// One renderer per test process: context creation costs more than many frames.
+// One OpenGL renderer per test process: context creation costs more than many frames.
 Renderer& sharedRenderer();
 
 }  // namespace reach::render::testing

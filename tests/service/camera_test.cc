@@ -193,22 +193,36 @@ TEST_F(CameraRpcTest, CustomPoseIsHonoured) {
   client().close(id);
 }
 
-// Without EGL the server still serves everything else; Camera says why it cannot render.
-TEST(CameraWithoutEglTest, CameraFailsWithTheReasonAndTheRestServes) {
+// Without EGL: asked for OpenGL, the server still serves everything else and Camera says why
+// it cannot render; by default it draws the frame on the CPU instead.
+TEST(CameraWithoutEglTest, OpenGlFailsWithTheReasonAndAutoFallsBackToTheCpu) {
   // glvnd finds no EGL vendor library, as on a machine without Mesa or a GPU driver.
-  ServerProcess server({}, defaultServerBinary(),
-                       {"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json"});
+  const std::vector<std::string> no_egl = {"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl.json"};
+  {
+    ServerProcess server({"--renderer", "opengl"}, defaultServerBinary(), no_egl);
+    Client client(server.address());
+    const std::string id = client.create(1);
+    client.reset(id);
+    v1::CameraRequest req;
+    req.set_session_id(id);
+    v1::CameraResponse resp;
+    const grpc::Status st = client.stub().Camera(Client::context(60).get(), req, &resp);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_NE(st.error_message().find("EGL"), std::string::npos) << st.error_message();
+    EXPECT_EQ(client.execute(id, kZero).observation().episode_step(), 1u);
+    EXPECT_EQ(client.spec().joints_size(), 6);
+  }
+  ServerProcess server({}, defaultServerBinary(), no_egl);
   Client client(server.address());
   const std::string id = client.create(1);
-  client.reset(id);
+  client.resetAt(id, 0.3, -0.2);
   v1::CameraRequest req;
   req.set_session_id(id);
   v1::CameraResponse resp;
-  const grpc::Status st = client.stub().Camera(Client::context(60).get(), req, &resp);
-  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  EXPECT_NE(st.error_message().find("EGL"), std::string::npos) << st.error_message();
-  EXPECT_EQ(client.execute(id, kZero).observation().episode_step(), 1u);
-  EXPECT_EQ(client.spec().joints_size(), 6);
+  require("Camera", client.stub().Camera(Client::context(60).get(), req, &resp));
+  int blue = 0;
+  for (std::size_t p = 0; p < resp.rgb().size() / 3; ++p) blue += isBlue(resp.rgb(), p);
+  EXPECT_GT(blue, 20) << "the CPU's frame shows the target";
 }
 
 }  // namespace

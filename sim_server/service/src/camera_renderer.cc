@@ -31,7 +31,7 @@ void fillGeometry(const CameraParams& params, v1::CameraResponse* response) {
 
 }  // namespace
 
-CameraRenderer::CameraRenderer() = default;
+CameraRenderer::CameraRenderer(render::Renderer::Backend backend) : backend_(backend) {}
 CameraRenderer::~CameraRenderer() = default;
 
 render::Renderer* CameraRenderer::renderer(std::string* why) {
@@ -39,7 +39,7 @@ render::Renderer* CameraRenderer::renderer(std::string* why) {
   if (!tried_) {
     tried_ = true;
     try {
-      renderer_ = render::Renderer::create();
+      renderer_ = render::Renderer::create(backend_);
       spdlog::info("camera renderer: {}", renderer_->description());
     } catch (const std::exception& e) {
       failure_ = e.what();

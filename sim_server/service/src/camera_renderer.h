@@ -1,7 +1,7 @@
 #pragma once
-// Renders a session's shapes into a CameraResponse. The EGL renderer is created on the
-// first request, so a server on a machine without EGL still serves everything else and
-// Camera answers FAILED_PRECONDITION with the reason.
+// Renders a session's shapes into a CameraResponse. The renderer is created on the first
+// request; asked for OpenGL on a machine without EGL, the server still serves everything
+// else and Camera answers FAILED_PRECONDITION with the reason (auto falls back to the CPU).
 #include <grpcpp/support/status.h>
 
 #include <memory>
@@ -10,18 +10,15 @@
 #include <string>
 
 #include "reach/common/camera.h"
+#include "reach/render/renderer.h"
 #include "reach/sim/geometry.h"
 #include "reach/v1/reach.pb.h"
-
-namespace reach::render {
-class Renderer;
-}
 
 namespace reach::service {
 
 class CameraRenderer {
  public:
-  CameraRenderer();
+  explicit CameraRenderer(render::Renderer::Backend backend);
   ~CameraRenderer();
 
   grpc::Status render(std::span<const sim::PosedShape> shapes, const CameraParams& params,
@@ -34,6 +31,7 @@ class CameraRenderer {
   // nullptr (and *why set) when no renderer can be made on this machine.
   render::Renderer* renderer(std::string* why);
 
+  render::Renderer::Backend backend_;
   std::mutex mu_;
   bool tried_ = false;
   std::string failure_;

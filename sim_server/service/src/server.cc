@@ -81,6 +81,15 @@ ServiceConfig serviceConfig(const ServerOptions& o) {
                         ? o.threads
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   c.max_batch_items = o.max_batch_items;
+  if (o.renderer == "auto") {
+    c.renderer = render::Renderer::Backend::kAuto;
+  } else if (o.renderer == "opengl") {
+    c.renderer = render::Renderer::Backend::kOpenGl;
+  } else if (o.renderer == "cpu") {
+    c.renderer = render::Renderer::Backend::kCpu;
+  } else {
+    throw std::runtime_error("--renderer '" + o.renderer + "': use auto, opengl or cpu");
+  }
   return c;
 }
 

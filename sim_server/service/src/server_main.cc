@@ -86,6 +86,10 @@ void addOptions(CLI::App& app, Cli& cli) {
   app.add_option("--threads", o.threads, "BatchStep worker threads (0: hardware concurrency)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
+  app.add_option("--renderer", o.renderer,
+                 "camera frames: auto (OpenGL through EGL where it can be made, else the CPU), "
+                 "opengl or cpu")
+      ->check(CLI::IsMember({"auto", "opengl", "cpu"}));
   app.add_option("--idle-timeout", o.idle_timeout_s,
                  "seconds without a call after which a session expires (0: never)")
       ->capture_default_str();

@@ -81,7 +81,8 @@ struct SimService::Impl {
         config(c),
         sessions(c.max_sessions, std::chrono::milliseconds(static_cast<long long>(
                                      std::max(0.0, c.idle_timeout_s) * 1000.0))),
-        pool(c.batch_threads) {
+        pool(c.batch_threads),
+        camera(c.renderer) {
     fillSpec(*model, *scene, {c.max_sessions, c.idle_timeout_s, c.max_batch_items}, &spec);
   }
 

@@ -14,8 +14,13 @@ namespace reach::render {
 
 class Renderer {
  public:
-  // Throws std::runtime_error if no EGL display or OpenGL 3.3 core context can be made.
-  static std::unique_ptr<Renderer> create();
+  // kOpenGl: offscreen OpenGL 3.3 through EGL (a GPU driver, or Mesa's llvmpipe); kCpu: the
+  // same scene rasterised on the CPU (no EGL needed); kAuto: OpenGL where it can be made, else
+  // the CPU.
+  enum class Backend { kAuto, kOpenGl, kCpu };
+  // Throws std::runtime_error for kOpenGl when no EGL display or OpenGL 3.3 core context can
+  // be made.
+  static std::unique_ptr<Renderer> create(Backend backend = Backend::kAuto);
   virtual ~Renderer() = default;
 
   // Throws std::invalid_argument for sizes outside [1, 4096] or non-finite camera values, and

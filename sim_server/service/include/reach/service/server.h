@@ -29,6 +29,8 @@ struct ServerOptions {
   int threads = 0;               // batch pool; 0: hardware concurrency
   double idle_timeout_s = 600.0;
   std::size_t max_batch_items = 256;
+  // Camera frames: auto (OpenGL through EGL where it can be made, else the CPU), opengl or cpu.
+  std::string renderer = "auto";
 };
 
 // True for localhost, 127.0.0.0/8 and ::1.

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "reach/render/renderer.h"
 #include "reach/sim/robot_model.h"
 #include "reach/sim/scene_config.h"
 #include "reach/v1/reach.grpc.pb.h"
@@ -16,6 +17,7 @@ struct ServiceConfig {
   double idle_timeout_s = 600.0;  // <= 0: sessions never expire
   int batch_threads = 1;
   std::size_t max_batch_items = 256;
+  render::Renderer::Backend renderer = render::Renderer::Backend::kAuto;
 };
 
 class SimService final : public v1::ReachSim::Service {
