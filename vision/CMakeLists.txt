@@ -1,6 +1,7 @@
 # The vision layer: frames, background model, target extraction (classical and CNN), data
 # sets. No gRPC here (the data set recorder in app/ talks to reach-server).
 add_library(reach_vision STATIC
+  src/autoencoder_training.cc
   src/background_model.cc
   src/classical_extractor.cc
   src/cnn_extractor.cc
@@ -9,7 +10,9 @@ add_library(reach_vision STATIC
   src/cylinder_silhouette.cc
   src/dataset.cc
   src/extraction_report.cc
+  src/feature_point_autoencoder.cc
   src/frame.cc
+  src/model_file.cc
   src/pictures.cc)
 target_include_directories(reach_vision PUBLIC include)
 target_link_libraries(reach_vision

@@ -10,6 +10,8 @@ add_library(reach_agent_app STATIC
   src/curriculum_state.cc
   src/evaluation.cc
   src/image_target_env.cc
+  src/latent_model.cc
+  src/latent_observation_env.cc
   src/target_extractors.cc
   src/experiment_config.cc
   src/pictures.cc

@@ -26,6 +26,7 @@ if(TARGET reach_agent_app)
     app_config_test.cc
     app_failover_test.cc
     app_image_eval_test.cc
+    app_latent_test.cc
     app_learning_test.cc
     app_report_reproduction_test.cc
     app_report_test.cc

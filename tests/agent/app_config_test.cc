@@ -27,8 +27,8 @@ TEST(ExperimentConfig, EveryShippedExperimentParses) {
     EXPECT_GT(c.totalEpisodes(), 0);
     ++files;
   }
-  // default, 15 paper rows, the custom TD3 and three DDPG thresholds.
-  EXPECT_EQ(files, 20);
+  // default, 15 paper rows, the custom TD3, three DDPG thresholds and the latent agent.
+  EXPECT_EQ(files, 21);
 }
 
 TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "forwarding_vec_env.h"
+#include "reach/rl/env.h"
 #include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
@@ -132,12 +132,12 @@ TEST(OverlappedCollection, IsDeterministicAndStillLearns) {
 }
 
 // A VecGoalEnv whose step throws after a few calls, as a lost server does past its retries.
-class FailingVecEnv final : public ForwardingVecEnv {
+class FailingVecEnv final : public VecEnvWrapper {
  public:
-  using ForwardingVecEnv::ForwardingVecEnv;
+  using VecEnvWrapper::VecEnvWrapper;
   void step(const ConstMatRef<Real>& actions, StepBatch& out) override {
     if (++steps_ > 20) throw std::runtime_error("server gone");
-    ForwardingVecEnv::step(actions, out);
+    VecEnvWrapper::step(actions, out);
   }
 
  private:

@@ -2,7 +2,7 @@
 // the replay buffer nor the episode callbacks.
 #include <gtest/gtest.h>
 
-#include "forwarding_vec_env.h"
+#include "reach/rl/env.h"
 #include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
 
@@ -10,11 +10,11 @@ namespace reach::rl {
 namespace {
 
 // Marks env 0's step as dropped every third vector step.
-class DroppingEnv final : public ForwardingVecEnv {
+class DroppingEnv final : public VecEnvWrapper {
  public:
-  using ForwardingVecEnv::ForwardingVecEnv;
+  using VecEnvWrapper::VecEnvWrapper;
   void step(const ConstMatRef<Real>& actions, StepBatch& out) override {
-    ForwardingVecEnv::step(actions, out);
+    VecEnvWrapper::step(actions, out);
     if (++steps_ % 3 == 0) {
       out.dropped[0] = 1;
       ++dropped_;

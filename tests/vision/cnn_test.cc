@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "frame_recorder.h"
+#include "model_file_checks.h"
 #include "reach/vision/cnn_extractor.h"
 #include "reach/vision/cnn_training.h"
 #include "reach/vision/extraction_report.h"
@@ -98,27 +99,8 @@ TEST(CnnModelFile, RoundTripAndFilesThatLie) {
   EXPECT_EQ(net.pixel(0), back.pixel(0));
   EXPECT_EQ(net.z(0), back.z(0));
 
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  const auto expectError = [&](const std::string& content, const std::string& words) {
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
-    try {
-      loadCnnModel(path);
-      FAIL() << "loaded a model that lies (" << words << ")";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("m.bin"), std::string::npos) << e.what();
-    }
-  };
-  std::string flipped = bytes;
-  flipped[bytes.size() / 2] ^= 0x10;
-  expectError(flipped, "damaged");
-  expectError(bytes.substr(0, bytes.size() / 2), "CNN model");
-  expectError("", "too short");
-  expectError(std::string(100, 'x'), "CNN model");
+  test::expectFilesThatLieRefused(path, "m.bin", "CNN model",
+                                  [](const std::string& p) { loadCnnModel(p); });
   fs::remove_all(dir);
   EXPECT_THROW(loadCnnModel((dir / "missing.bin").string()), std::runtime_error);
 }

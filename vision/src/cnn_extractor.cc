@@ -1,65 +1,31 @@
 #include "reach/vision/cnn_extractor.h"
 
 #include <cmath>
-#include <cstring>
+#include <optional>
 #include <stdexcept>
 
-#include "reach/common/atomic_file.h"
+#include "model_file.h"
 
 namespace reach::vision {
 namespace {
 
-constexpr const char* kMagic = "reach-cnn-extractor";
-constexpr std::uint32_t kVersion = 1;
-
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+constexpr ModelFormat kFormat{"CNN model", "reach-cnn-extractor", 1};
 
 }  // namespace
 
 void saveCnnModel(const std::string& path, const CnnLocator& model) {
-  nn::BinaryWriter w;
-  w.tag(kMagic);
-  w.pod(kVersion);
-  const CnnConfig& c = model.config();
-  for (int v : {c.width, c.height, c.channels1, c.channels2, c.channels3}) {
-    w.pod(static_cast<std::int32_t>(v));
-  }
-  model.save(w);
-  std::string bytes = w.bytes();
-  const std::uint64_t sum = fnv1a(bytes);
-  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  writeFileAtomically(path, bytes);
+  saveModelFile(path, kFormat, [&](nn::BinaryWriter& w) {
+    const CnnConfig& c = model.config();
+    for (int v : {c.width, c.height, c.channels1, c.channels2, c.channels3}) {
+      w.pod(static_cast<std::int32_t>(v));
+    }
+    model.save(w);
+  });
 }
 
 CnnLocator loadCnnModel(const std::string& path, int max_batch) {
-  std::string bytes;
-  try {
-    bytes = nn::loadBytes(path);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("cannot read the CNN model " + path + ": " + e.what());
-  }
-  const auto fail = [&](const std::string& why) -> std::runtime_error {
-    return std::runtime_error("CNN model " + path + ": " + why);
-  };
-  if (bytes.size() < sizeof(std::uint64_t) + 8) throw fail("too short to be a model");
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
-  bytes.resize(bytes.size() - sizeof stored);
-  try {
-    nn::BinaryReader r(bytes);
-    r.expectTag(kMagic);
-    if (const auto v = r.pod<std::uint32_t>(); v != kVersion) {
-      throw fail("format version " + std::to_string(v) + ", this build reads " +
-                 std::to_string(kVersion));
-    }
-    if (fnv1a(bytes) != stored) throw fail("damaged (the checksum does not match)");
+  std::optional<CnnLocator> model;
+  loadModelFile(path, kFormat, [&](nn::BinaryReader& r) {
     CnnConfig c;
     c.width = r.pod<std::int32_t>();
     c.height = r.pod<std::int32_t>();
@@ -67,19 +33,15 @@ CnnLocator loadCnnModel(const std::string& path, int max_batch) {
     c.channels2 = r.pod<std::int32_t>();
     c.channels3 = r.pod<std::int32_t>();
     for (int v : {c.width, c.height}) {
-      if (v < 8 || v > 4096) throw fail("frame size out of range");
+      if (v < 8 || v > 4096) throw std::runtime_error("frame size out of range");
     }
     for (int v : {c.channels1, c.channels2, c.channels3}) {
-      if (v < 1 || v > 1024) throw fail("channel count out of range");
+      if (v < 1 || v > 1024) throw std::runtime_error("channel count out of range");
     }
-    CnnLocator model(c, max_batch);
-    model.load(r);
-    return model;
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    if (what.rfind("CNN model ", 0) == 0) throw;
-    throw fail(what);
-  }
+    model.emplace(c, max_batch);
+    model->load(r);
+  });
+  return std::move(*model);
 }
 
 CnnExtractor::CnnExtractor(CnnLocator model, CylinderGeometry geometry, CnnExtractorConfig config)

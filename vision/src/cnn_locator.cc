@@ -163,9 +163,7 @@ std::vector<nn::ParamView<T>> BasicCnnLocator<T>::params() {
 
 template <typename T>
 Eigen::Index BasicCnnLocator<T>::numParams() {
-  Eigen::Index n = 0;
-  for (const auto& v : params()) n += v.size;
-  return n;
+  return nn::countParams(params());
 }
 
 template <typename T>
@@ -178,20 +176,12 @@ double BasicCnnLocator<T>::macsPerFrame() const {
 
 template <typename T>
 void BasicCnnLocator<T>::copyParamsFrom(BasicCnnLocator& other) {
-  auto dst = params();
-  const auto src = other.params();
-  for (std::size_t i = 0; i < dst.size(); ++i) {
-    std::copy(src[i].value, src[i].value + src[i].size, dst[i].value);
-  }
+  nn::copyParams(other.params(), params());
 }
 
 template <typename T>
 void BasicCnnLocator<T>::addGradsFrom(BasicCnnLocator& other) {
-  auto dst = params();
-  const auto src = other.params();
-  for (std::size_t i = 0; i < dst.size(); ++i) {
-    for (Eigen::Index k = 0; k < dst[i].size; ++k) dst[i].grad[k] += src[i].grad[k];
-  }
+  nn::addGrads(other.params(), params());
 }
 
 template <typename T>

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
-#include <thread>
 
+#include "data_parallel.h"
 #include "reach/common/rng.h"
 #include "reach/nn/adam.h"
 
@@ -24,18 +23,23 @@ constexpr double kVisibleWeight = 0.5;
 struct Losses {
   double total = 0.0, pixel_error = 0.0;
   int positioned = 0;
+  Losses& operator+=(const Losses& o) {
+    total += o.total;
+    pixel_error += o.pixel_error;
+    positioned += o.positioned;
+    return *this;
+  }
 };
 
-// The loss gradients of one replica's samples [first, first + n) of the shuffled order.
-Losses lossGradients(const TrainingSet& data, const std::vector<std::size_t>& order,
-                     std::size_t first, int n, int full_batch, CnnLocator& net, nn::MatR& duv,
-                     nn::MatR& dz, nn::MatR& dv) {
-  for (int b = 0; b < n; ++b) net.setInput(b, data.frame(order[first + b]));
+// One replica's loss gradients on the n samples at `samples`.
+Losses lossGradients(const TrainingSet& data, const std::size_t* samples, int n, int full_batch,
+                     CnnLocator& net, nn::MatR& duv, nn::MatR& dz, nn::MatR& dv) {
+  for (int b = 0; b < n; ++b) net.setInput(b, data.frame(samples[b]));
   net.forward(n);
   Losses l;
   const double scale = 1.0 / full_batch;
   for (int b = 0; b < n; ++b) {
-    const TrainingSet::Label& y = data.labels[order[first + b]];
+    const TrainingSet::Label& y = data.labels[samples[b]];
     duv.col(b).setZero();
     dz(0, b) = 0;
     if (y.has_position) {
@@ -111,67 +115,32 @@ CnnLocator trainCnn(const TrainingSet& data, const CnnTrainOptions& o,
   CnnConfig net_config = o.network;
   net_config.width = data.width;
   net_config.height = data.height;
-  const int threads = std::min(o.threads, o.batch);
-  const int per_thread = (o.batch + threads - 1) / threads;
-  std::vector<CnnLocator> replicas;
-  replicas.reserve(threads);
-  for (int t = 0; t < threads; ++t) replicas.emplace_back(net_config, per_thread);
   Rng rng(o.seed);
-  replicas[0].init(rng);
-  for (int t = 1; t < threads; ++t) replicas[t].copyParamsFrom(replicas[0]);
+  std::vector<CnnLocator> replicas = makeReplicas<CnnLocator>(net_config, o.batch, o.threads, rng);
+  const int threads = static_cast<int>(replicas.size());
+  const int per_thread = samplesPerThread(o.batch, o.threads);
   nn::Adam<float> adam(replicas[0].params(), {o.learning_rate, 0.9, 0.999, 1e-8});
+  // Each replica's gradient buffers, found by its address.
+  const auto index = [&](const CnnLocator& net) { return &net - replicas.data(); };
   std::vector<nn::MatR> duv(threads, nn::MatR::Zero(2, per_thread));
   std::vector<nn::MatR> dz(threads, nn::MatR::Zero(1, per_thread));
   std::vector<nn::MatR> dv(threads, nn::MatR::Zero(1, per_thread));
-  std::vector<Losses> losses(threads);
-
-  std::vector<std::size_t> order(data.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const std::size_t steps_per_epoch = (data.size() + o.batch - 1) / o.batch;
-  const double total_steps = static_cast<double>(steps_per_epoch) * o.epochs;
   const auto t0 = std::chrono::steady_clock::now();
-  std::size_t step = 0;
-  for (int epoch = 1; epoch <= o.epochs; ++epoch) {
-    for (std::size_t i = order.size(); i > 1; --i) {
-      std::swap(order[i - 1], order[static_cast<std::size_t>(rng.next() % i)]);
-    }
-    Losses sum;
-    for (std::size_t first = 0; first < order.size(); first += o.batch, ++step) {
-      const int batch = static_cast<int>(std::min<std::size_t>(o.batch, order.size() - first));
-      const double progress_share = step / total_steps;
-      adam.setLearningRate(o.final_learning_rate +
-                           0.5 * (o.learning_rate - o.final_learning_rate) *
-                               (1 + std::cos(std::numbers::pi * progress_share)));
-      const auto work = [&](int t) {
-        const int begin = t * per_thread;
-        const int n = std::max(0, std::min(per_thread, batch - begin));
-        replicas[t].zeroGrad();
-        losses[t] = n > 0 ? lossGradients(data, order, first + begin, n, batch, replicas[t], duv[t],
-                                          dz[t], dv[t])
-                          : Losses{};
-      };
-      std::vector<std::thread> pool;
-      for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-      work(0);
-      for (auto& th : pool) th.join();
-      for (int t = 1; t < threads; ++t) replicas[0].addGradsFrom(replicas[t]);
-      adam.step();
-      for (int t = 1; t < threads; ++t) replicas[t].copyParamsFrom(replicas[0]);
-      for (const Losses& l : losses) {
-        sum.total += l.total;
-        sum.pixel_error += l.pixel_error;
-        sum.positioned += l.positioned;
-      }
-    }
-    if (progress) {
-      EpochLog log;
-      log.epoch = epoch;
-      log.loss = sum.total / static_cast<double>(data.size());
-      log.pixel_error = sum.positioned ? sum.pixel_error / sum.positioned : 0.0;
-      log.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      progress(log);
-    }
-  }
+  trainDataParallel<Losses>(
+      replicas, adam, data.size(), {o.epochs, o.batch, o.learning_rate, o.final_learning_rate}, rng,
+      [&](CnnLocator& net, const std::size_t* samples, int n, int full_batch) {
+        const auto t = index(net);
+        return lossGradients(data, samples, n, full_batch, net, duv[t], dz[t], dv[t]);
+      },
+      [&](int epoch, const Losses& sum) {
+        if (!progress) return;
+        EpochLog log;
+        log.epoch = epoch;
+        log.loss = sum.total / static_cast<double>(data.size());
+        log.pixel_error = sum.positioned ? sum.pixel_error / sum.positioned : 0.0;
+        log.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        progress(log);
+      });
   // The trained parameters in a locator for one frame at a time.
   CnnLocator out(net_config, 1);
   out.copyParamsFrom(replicas[0]);

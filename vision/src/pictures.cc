@@ -97,6 +97,39 @@ png::RgbImage stagesPicture(const Frame& frame, const ClassicalStages& st,
   return imageOf(row);
 }
 
+png::RgbImage reconstructionPicture(const Frame& frame, FeaturePointAutoencoder& model, int scale) {
+  frame.validate();
+  model.setInput(0, frame.rgb.data());
+  model.forward(1);
+  const png::RgbImage im{frame.view.width, frame.view.height, frame.rgb};
+  cv::Mat input = enlarged(matOf(im), scale);
+  // Each point a circle of its own colour, on the input.
+  const int k = model.config().points;
+  for (int i = 0; i < k; ++i) {
+    cv::Mat hue(1, 1, CV_8UC3, cv::Scalar(static_cast<double>(180 * i / k), 255, 255));
+    cv::Mat rgb;
+    cv::cvtColor(hue, rgb, cv::COLOR_HSV2RGB);
+    const cv::Vec3b c = rgb.at<cv::Vec3b>(0, 0);
+    cv::circle(input, at(model.point(0, i), scale), 2 * scale, cv::Scalar(c[0], c[1], c[2]), 2,
+               cv::LINE_AA);
+  }
+  const int rw = model.reconWidth(), rh = model.reconHeight();
+  const auto recon = model.reconstruction(1).col(0);
+  png::RgbImage r{rw, rh, std::vector<std::uint8_t>(static_cast<std::size_t>(rw) * rh * 3)};
+  for (int i = 0; i < model.reconSize(); ++i) {
+    r.rgb[i] =
+        static_cast<std::uint8_t>(std::clamp(std::lround(255.0 * (recon(i) + 0.5)), 0L, 255L));
+  }
+  cv::Mat output = enlarged(matOf(r), scale * model.config().downsample);
+  cv::putText(input, "input + feature points", {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+  cv::putText(output, "reconstruction", {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+  cv::Mat row;
+  cv::hconcat(std::vector<cv::Mat>{input, output}, row);
+  return imageOf(row);
+}
+
 png::RgbImage tile(const std::vector<png::RgbImage>& pictures, int columns) {
   if (pictures.empty()) return {1, 1, {0, 0, 0}};
   int cw = 0, ch = 0;

@@ -16,7 +16,7 @@ bool jointsNested(const ActionSpace& inner, const ActionSpace& outer) {
 
 ActionSpaceAdapter::ActionSpaceAdapter(std::unique_ptr<rl::VecGoalEnv> inner, ActionSpace agent,
                                        ActionSpace stage)
-    : inner_(std::move(inner)), agent_(std::move(agent)), stage_(std::move(stage)) {
+    : VecEnvWrapper(std::move(inner)), agent_(std::move(agent)), stage_(std::move(stage)) {
   if (inner_->spec().action_dim != stage_.activeDims()) {
     throw std::invalid_argument("ActionSpaceAdapter: env does not act in " + stage_.name);
   }

@@ -61,6 +61,7 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.her.goal_offset_in_obs = goal_offset_in_obs;
   // Several tries: an episode ends on success, so relabelled goals must recompute it.
   a.her.terminate_on_success = c.max_tries > 1;
+  a.goal_input = !c.observation.latent();
   a.reward = makeReward(c, threshold);
   a.seed = c.seed;
   return a;

@@ -11,6 +11,7 @@
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/image_target_env.h"
+#include "reach/agent/latent_model.h"
 #include "reach/agent/pictures.h"
 #include "reach/agent/target_extractors.h"
 #include "reach/agent/trainer.h"
@@ -42,7 +43,14 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   const int episodes = o.episodes.value_or(c.evaluation.episodes);
   const std::uint64_t seed = o.seed.value_or(c.evaluation.seed);
   const bool from_image = o.target_from != "truth";
+  if (c.observation.latent() && from_image) {
+    throw std::invalid_argument("--target-from: a latent agent sees no target position to replace");
+  }
+  if (c.observation.latent() && o.latent_model.empty()) {
+    throw std::invalid_argument("a latent agent needs its autoencoder model");
+  }
   EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed, from_image};
+  if (c.observation.latent()) r.latent_model = o.latent_model;
   TargetedEnv env = envs.makeTargetedEnv(c, r);
   std::vector<EpisodeOutcome> outcomes;
   EvalReport rep;
@@ -113,12 +121,16 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
   const ExperimentConfig c = parseExperimentConfig(yaml, sets);
   const std::string space = agentSpaceForStage(c, files->stage);
   // The spec comes from an env of the final space; the agent's state from the checkpoint.
+  const fs::path run_dir = fs::path(*located).parent_path();
+  if (c.observation.latent() && o.latent_model.empty()) {
+    o.latent_model = latentModelOf(run_dir.string());
+  }
   EnvRequest r{space, space, 1, c.evaluation.seed};
+  r.latent_model = c.observation.latent() ? o.latent_model : "";
   auto probe = envs.makeEnv(c, r);
   auto agent = makeAgent(c, probe->spec(), envs.goalOffsetInObs(), c.curriculum.start);
   probe.reset();
   agent->load(files->agent);
-  const fs::path run_dir = fs::path(*located).parent_path();
   if (o.out_dir.empty()) o.out_dir = (run_dir / "eval").string();
   if (o.metrics_csv.empty()) o.metrics_csv = metricsCsvOf(run_dir.string());
   return evaluateAgent(*agent, c, space, files->episodes, envs, o);

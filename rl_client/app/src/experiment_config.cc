@@ -160,6 +160,34 @@ void parseHer(Section s, HerSettings& her) {
   s.rejectUnknown();
 }
 
+void parseObservation(Section s, ObservationSettings& o) {
+  s.get<std::string>(
+      "source", o.source, [](const std::string& v) { return v == "truth" || v == "latent"; },
+      "truth or latent");
+  s.get<int>(
+      "frames", o.frames, [](const int& v) { return v >= 16 && v <= 100000; }, "in 16..100000");
+  s.get<int>(
+      "epochs", o.epochs, [](const int& v) { return v >= 1 && v <= 1000; }, "in 1..1000");
+  s.get<int>(
+      "points", o.points, [](const int& v) { return v >= 1 && v <= 64; }, "in 1..64");
+  s.get<double>(
+      "foreground_weight", o.foreground_weight, [](const double& v) { return v >= 0 && v <= 1e4; },
+      "in [0, 10000]");
+  s.rejectUnknown();
+}
+
+// A latent agent never sees the target's position: HER (which writes a relabelled one into
+// what the agent sees) and refinement (which aims at it) would give it away.
+void checkLatent(const ExperimentConfig& c) {
+  if (!c.observation.latent()) return;
+  if (c.her.strategy != "none" && c.her.k > 0) {
+    fail("her.strategy", "must be none with observation.source latent");
+  }
+  if (c.hp.refine_iterations > 0) {
+    fail("hyperparameters.refine_iterations", "must be 0 with observation.source latent");
+  }
+}
+
 bool knownActionSpace(const std::string& name) { return findActionSpace(name).has_value(); }
 
 Stage parseStage(Section s) {
@@ -335,6 +363,7 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
       "num_envs", c.num_envs, [](const int& v) { return v >= 1 && v <= 1024; }, "in 1..1024");
   root.get("seed", c.seed);
   parseEvaluation(Section(root.raw("evaluation"), "evaluation"), c.evaluation);
+  parseObservation(Section(root.raw("observation"), "observation"), c.observation);
   root.get<std::int64_t>(
       "checkpoint_every", c.checkpoint_every, [](const std::int64_t& v) { return v >= 1; }, ">= 1");
   root.get<std::int64_t>(
@@ -353,6 +382,7 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
     c.paper = parsePaper(Section(paper, "paper"), c.evaluation);
   root.rejectUnknown();
   checkRefinement(c);
+  checkLatent(c);
   return c;
 }
 

@@ -8,7 +8,7 @@ namespace reach::agent {
 ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
                                std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
                                Eigen::Vector3d fallback)
-    : inner_(std::move(inner)),
+    : VecEnvWrapper(std::move(inner)),
       frames_(std::move(frames)),
       extractor_(std::move(extractor)),
       goal_offset_(goal_offset),

@@ -15,6 +15,7 @@
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/checkpoint_evaluation.h"
 #include "reach/agent/experiment_config.h"
+#include "reach/agent/latent_model.h"
 #include "reach/agent/reach_env_provider.h"
 #include "reach/agent/report.h"
 #include "reach/agent/trainer.h"
@@ -192,6 +193,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   e.metrics_csv = r.metrics_csv;
   e.training_wall_time_s = r.wall_time_s;
   e.seed = std::nullopt;
+  if (config.observation.latent()) e.latent_model = latentModelOf(out);
   printReport(evaluateAgent(*r.agent, config, r.agent_space, r.episodes, envs, e));
   return 0;
 }

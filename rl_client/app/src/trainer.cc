@@ -9,6 +9,7 @@
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/curriculum_callback.h"
 #include "reach/agent/curriculum_state.h"
+#include "reach/agent/latent_model.h"
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/common/rng.h"
@@ -75,10 +76,12 @@ struct StageEnvs {
   std::unique_ptr<rl::VecGoalEnv> train, curriculum;
 };
 
-StageEnvs makeStageEnvs(const ExperimentConfig& c, int stage, EnvProvider& envs) {
+StageEnvs makeStageEnvs(const ExperimentConfig& c, int stage, EnvProvider& envs,
+                        const std::string& latent_model) {
   StageEnvs e;
   EnvRequest r{c.stages[stage].action_space, agentSpaceForStage(c, stage), c.num_envs,
                Rng::derived(c.seed, kTrainEnvStream + 100 * stage).next()};
+  r.latent_model = latent_model;
   e.train = envs.makeEnv(c, r);
   if (c.curriculum.type == CurriculumType::kEvaluation) {
     r.num_envs = std::min(c.num_envs, c.curriculum.episodes);
@@ -110,6 +113,8 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
   validateStages(c);
   const auto t0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
+  const std::string latent_model =
+      c.observation.latent() ? prepareLatentModel(c, envs, o.out_dir, o.progress_stream) : "";
   CheckpointDir checkpoints(checkpointDirOf(o.out_dir));
   RunState st;
   RollingStats rolling;
@@ -122,7 +127,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
     const auto files = checkpoints.latest();
     if (!files) throw std::runtime_error("--resume: no checkpoint in " + checkpoints.dir());
     loadState(nn::loadBytes(files->state), st, *curriculum, rolling);
-    stage_envs = makeStageEnvs(c, st.counters.stage, envs);
+    stage_envs = makeStageEnvs(c, st.counters.stage, envs, latent_model);
     agent =
         makeAgent(c, stage_envs->train->spec(), envs.goalOffsetInObs(), curriculum->threshold());
     agent->load(files->agent);
@@ -154,7 +159,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
       st.counters.stage_episodes = 0;
       stage_envs.reset();
     }
-    if (!stage_envs) stage_envs = makeStageEnvs(c, s, envs);
+    if (!stage_envs) stage_envs = makeStageEnvs(c, s, envs, latent_model);
     if (!agent || (st.counters.stage_episodes == 0 && !stage.init_from_previous)) {
       curriculum = std::make_unique<Curriculum>(c.curriculum);
       agent =

@@ -31,6 +31,12 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
   }
+  if (!config.goal_input &&
+      (config.her.strategy != HerStrategy::kNone || config.refine.enabled())) {
+    // Both rewrite or read the desired goal, which such an agent never sees.
+    throw std::invalid_argument(
+        "OffPolicyConfig: an agent that does not see the goal takes neither HER nor refinement");
+  }
   state_ = MatR::Zero(criticStateDim(), config.batch_size);
   next_state_nt_ = MatR::Zero(criticStateDim(), config.batch_size);
   nt_obs_ = MatR::Zero(config.obs_dim, config.batch_size);
@@ -43,10 +49,12 @@ void OffPolicyAgent::normalizeInto(const ConstMatRef<Real>& obs, const ConstMatR
                                    MatRef<Real> out) const {
   if (config_.normalize) {
     obs_norm_.normalize(obs, out.topRows(config_.obs_dim));
-    goal_norm_.normalize(goal, out.middleRows(config_.obs_dim, config_.goal_dim));
+    if (config_.goal_input) {
+      goal_norm_.normalize(goal, out.middleRows(config_.obs_dim, config_.goal_dim));
+    }
   } else {
     out.topRows(config_.obs_dim) = obs;
-    out.middleRows(config_.obs_dim, config_.goal_dim) = goal;
+    if (config_.goal_input) out.middleRows(config_.obs_dim, config_.goal_dim) = goal;
   }
 }
 

@@ -1,6 +1,9 @@
 // reach-vision: top-view frames from reach-server and the target extracted from them.
 //   dataset  record labelled frames (and background frames) into a folder
 //   extract  run an extractor over a data set and report its error and declined frames
+//   train-cnn          train the CNN extractor (labels: the target's image)
+//   train-autoencoder  train the feature-point autoencoder on frames alone (no labels)
+//   pictures           the extractors' stages and estimates drawn on frames
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include "reach/common/child_process.h"
 #include "reach/common/png.h"
 #include "reach/common/rpc_security.h"
+#include "reach/vision/autoencoder_training.h"
 #include "reach/vision/classical_extractor.h"
 #include "reach/vision/cnn_extractor.h"
 #include "reach/vision/cnn_training.h"
@@ -224,6 +228,58 @@ int runTrainCnn(TrainArgs a) {
   return 0;
 }
 
+struct AutoencoderArgs {
+  std::vector<std::string> data;
+  std::vector<std::size_t> limits;
+  std::string out, test, pictures;
+  AutoencoderTrainOptions options;
+};
+
+void printReconstruction(const char* what, const ReconstructionReport& r) {
+  std::printf(
+      "%s: %zu frames; foreground RMS %.4f (erased: %.4f), background RMS %.4f, cylinder kept in "
+      "%.1f %%\n",
+      what, r.frames, r.foreground_rms, r.erased_rms, r.background_rms, 100 * r.kept_share);
+}
+
+int runTrainAutoencoder(const AutoencoderArgs& a) {
+  FrameSet set;
+  for (std::size_t i = 0; i < a.data.size(); ++i) {
+    set.add(Dataset::open(a.data[i]), i < a.limits.size() ? a.limits[i] : 0);
+  }
+  std::printf("training on %zu frames (%dx%d, no labels), %d epochs, batch %d, %d threads\n",
+              set.size(), set.width, set.height, a.options.epochs, a.options.batch,
+              a.options.threads);
+  FeaturePointAutoencoder model =
+      trainAutoencoder(set, a.options, [](const AutoencoderEpochLog& l) {
+        std::printf("epoch %3d  loss %.5f  foreground RMS %.4f (erased %.4f)  %.1f s\n", l.epoch,
+                    l.loss, l.foreground_rms, l.erased_rms, l.seconds);
+        std::fflush(stdout);
+      });
+  saveAutoencoderModel(a.out, model);
+  std::printf("model: %s (%lld parameters, encoder %.1f M multiply-adds per frame)\n",
+              a.out.c_str(), static_cast<long long>(model.numParams()),
+              1e-6 * model.encoderMacsPerFrame());
+  if (!a.test.empty()) {
+    FrameSet test;
+    test.add(Dataset::open(a.test));
+    printReconstruction("test",
+                        evaluateReconstruction(model, test, a.options.foreground_threshold));
+  }
+  if (!a.pictures.empty()) {
+    const Dataset d = Dataset::open(a.test.empty() ? a.data.front() : a.test);
+    std::vector<reach::png::RgbImage> rows;
+    for (std::size_t i = 0; i < std::min<std::size_t>(8, d.size()); ++i) {
+      rows.push_back(reconstructionPicture(d.frame(i), model));
+    }
+    std::filesystem::create_directories(a.pictures);
+    const std::string path = a.pictures + "/autoencoder_reconstructions.png";
+    reach::png::writeFile(path, tile(rows, 2));
+    std::printf("pictures: %s\n", path.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -275,6 +331,26 @@ int main(int argc, char** argv) {
   train->add_option("--seed", tr.options.seed);
   train->add_option("--channels", tr.channels, "channels of the three convolutions");
 
+  AutoencoderArgs ae;
+  auto* autoencoder =
+      app.add_subcommand("train-autoencoder", "train the feature-point autoencoder (no labels)");
+  autoencoder->add_option("--data", ae.data, "data set folders (their frames only)")->required();
+  autoencoder->add_option("--limit", ae.limits, "first N frames of each --data (0: all)");
+  autoencoder->add_option("--out", ae.out, "model file to write")->required();
+  autoencoder->add_option("--test", ae.test, "data set to report the reconstruction on");
+  autoencoder->add_option("--pictures", ae.pictures, "folder for reconstructions beside inputs");
+  autoencoder->add_option("--epochs", ae.options.epochs)->check(CLI::Range(1, 100000));
+  autoencoder->add_option("--batch", ae.options.batch)->check(CLI::Range(1, 4096));
+  autoencoder->add_option("--lr", ae.options.learning_rate, "initial learning rate");
+  autoencoder->add_option("--threads", ae.options.threads)->check(CLI::Range(1, 16));
+  autoencoder->add_option("--seed", ae.options.seed);
+  autoencoder->add_option("--points", ae.options.network.points, "feature points (latent / 2)")
+      ->check(CLI::Range(1, 64));
+  autoencoder
+      ->add_option("--foreground-weight", ae.options.foreground_weight,
+                   "extra weight of pixels unlike the background (0: a plain loss)")
+      ->check(CLI::Range(0.0, 1e4));
+
   PicturesArgs pic;
   auto* pictures = app.add_subcommand("pictures", "the classical stages drawn for some frames");
   pictures->add_option("--data", pic.data, "data set folder")->required();
@@ -292,6 +368,7 @@ int main(int argc, char** argv) {
     if (*extract) return runExtract(ex);
     if (*pictures) return runPictures(pic);
     if (*train) return runTrainCnn(tr);
+    if (*autoencoder) return runTrainAutoencoder(ae);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-vision: %s\n", e.what());
     return 1;

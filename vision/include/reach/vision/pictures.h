@@ -9,6 +9,7 @@
 #include "reach/common/png.h"
 #include "reach/vision/classical_extractor.h"
 #include "reach/vision/extraction.h"
+#include "reach/vision/feature_point_autoencoder.h"
 
 namespace reach::vision {
 
@@ -27,6 +28,10 @@ png::RgbImage annotatedFrame(const Frame& frame, const Marks& marks, int scale =
 png::RgbImage stagesPicture(const Frame& frame, const ClassicalStages& stages,
                             const Extraction& extraction, std::optional<Eigen::Vector3d> truth,
                             int scale = 3);
+
+// The autoencoder's input with its feature points drawn (a colour each) | its reconstruction.
+png::RgbImage reconstructionPicture(const Frame& frame, FeaturePointAutoencoder& model,
+                                    int scale = 3);
 
 // Pictures side by side in rows of `columns`, on a dark ground.
 png::RgbImage tile(const std::vector<png::RgbImage>& pictures, int columns);

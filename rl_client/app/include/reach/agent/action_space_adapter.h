@@ -11,28 +11,16 @@
 
 namespace reach::agent {
 
-class ActionSpaceAdapter final : public rl::VecGoalEnv {
+class ActionSpaceAdapter final : public rl::VecEnvWrapper {
  public:
   // Throws std::invalid_argument unless the inner env acts in `stage` and every joint the
   // stage moves is also moved by `agent`.
   ActionSpaceAdapter(std::unique_ptr<rl::VecGoalEnv> inner, ActionSpace agent, ActionSpace stage);
 
   rl::EnvSpec spec() const override;
-  int numEnvs() const override { return inner_->numEnvs(); }
-  void reset(std::span<const std::uint8_t> mask,
-             std::span<const std::optional<std::uint64_t>> seeds,
-             rl::GoalObservationBatch& out) override {
-    inner_->reset(mask, seeds, out);
-  }
   void step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) override;
-  void setRewardFunction(const rl::RewardFunction& reward) override {
-    inner_->setRewardFunction(reward);
-  }
-  const rl::RewardFunction& rewardFunction() const override { return inner_->rewardFunction(); }
-  rl::VecGoalEnv& inner() { return *inner_; }
 
  private:
-  std::unique_ptr<rl::VecGoalEnv> inner_;
   ActionSpace agent_, stage_;
   rl::MatR stage_actions_;
 };

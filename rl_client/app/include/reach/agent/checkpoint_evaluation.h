@@ -25,6 +25,8 @@ struct EvalOptions {
   // through "classical" extraction or a trained "cnn" (cnn_model: its file).
   std::string target_from = "truth";
   std::string cnn_model;
+  // A latent agent's autoencoder model (evaluateCheckpoint finds the run's).
+  std::string latent_model;
 };
 
 struct EvalReport {

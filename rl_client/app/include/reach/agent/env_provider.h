@@ -19,6 +19,9 @@ struct EnvRequest {
   int num_envs = 1;
   std::uint64_t seed = 0;
   bool frames = false;  // every episode begins with a top-view frame (TargetedEnv::frame)
+  // Set: the env observes the latent of this autoencoder model file instead of the target
+  // (latent_observation_env.h; frames are then taken whatever `frames` says).
+  std::string latent_model = {};
 };
 
 struct TargetedEnv {

@@ -77,6 +77,20 @@ struct CurriculumSettings {
   double success_rate = 0.95;
 };
 
+// What the agent observes of the target. truth: the simulator's position (the paper's
+// ground-truth rows). latent: the feature points of an autoencoder trained, before the
+// agent, on top-view frames alone (vision/feature_point_autoencoder.h); the agent's actor
+// and critics then see [end effector, joints, latent] and never the target's position.
+struct ObservationSettings {
+  std::string source = "truth";  // truth | latent
+  // The autoencoder (latent only): frames recorded from the server, its training.
+  int frames = 3000;
+  int epochs = 20;
+  int points = 8;
+  double foreground_weight = 50.0;
+  bool latent() const { return source == "latent"; }
+};
+
 struct EvaluationSettings {
   int episodes = 500;
   // Never used by training: training seeds derive from `seed`, evaluation targets from this.
@@ -105,6 +119,7 @@ struct ExperimentConfig {
   int num_envs = 32;
   std::uint64_t seed = 1;
   EvaluationSettings evaluation;
+  ObservationSettings observation;
   std::int64_t checkpoint_every = 2000;  // episodes
   std::int64_t metrics_every = 100;      // episodes between metrics CSV rows
   std::string target_mode = "whole_table";

@@ -23,7 +23,7 @@ struct ImageTargetStats {
   int declined() const { return episodes - by_status[0]; }
 };
 
-class ImageTargetEnv final : public rl::VecGoalEnv {
+class ImageTargetEnv final : public rl::VecEnvWrapper {
  public:
   // goal_offset: where the observation carries the desired goal. A declined frame (the
   // target hidden) leaves the agent the extractor's best guess, or the table's centre.
@@ -31,16 +31,10 @@ class ImageTargetEnv final : public rl::VecGoalEnv {
                  std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
                  Eigen::Vector3d fallback);
 
-  rl::EnvSpec spec() const override { return inner_->spec(); }
-  int numEnvs() const override { return inner_->numEnvs(); }
   void reset(std::span<const std::uint8_t> mask,
              std::span<const std::optional<std::uint64_t>> seeds,
              rl::GoalObservationBatch& out) override;
   void step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) override;
-  void setRewardFunction(const rl::RewardFunction& reward) override {
-    inner_->setRewardFunction(reward);
-  }
-  const rl::RewardFunction& rewardFunction() const override { return inner_->rewardFunction(); }
 
   // Of env i's current episode: the simulator's target, the estimate and what the
   // extractor said.
@@ -52,7 +46,6 @@ class ImageTargetEnv final : public rl::VecGoalEnv {
  private:
   void overwrite(int i, rl::GoalObservationBatch& obs) const;
 
-  std::unique_ptr<rl::VecGoalEnv> inner_;
   FrameOf frames_;
   std::unique_ptr<vision::TargetExtractor> extractor_;
   int goal_offset_;

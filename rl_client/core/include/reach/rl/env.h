@@ -85,6 +85,31 @@ class VecGoalEnv {
   virtual const RewardFunction& rewardFunction() const = 0;
 };
 
+// The base of wrappers that change part of an env (its observation, its actions): whatever
+// a wrapper does not override goes to the wrapped env.
+class VecEnvWrapper : public VecGoalEnv {
+ public:
+  explicit VecEnvWrapper(std::unique_ptr<VecGoalEnv> inner) : inner_(std::move(inner)) {}
+  EnvSpec spec() const override { return inner_->spec(); }
+  int numEnvs() const override { return inner_->numEnvs(); }
+  void reset(std::span<const std::uint8_t> mask,
+             std::span<const std::optional<std::uint64_t>> seeds,
+             GoalObservationBatch& out) override {
+    inner_->reset(mask, seeds, out);
+  }
+  void step(const ConstMatRef<Real>& actions, StepBatch& out) override {
+    inner_->step(actions, out);
+  }
+  void setRewardFunction(const RewardFunction& reward) override {
+    inner_->setRewardFunction(reward);
+  }
+  const RewardFunction& rewardFunction() const override { return inner_->rewardFunction(); }
+  VecGoalEnv& inner() { return *inner_; }
+
+ protected:
+  std::unique_ptr<VecGoalEnv> inner_;
+};
+
 class SerialVecEnv final : public VecGoalEnv {
  public:
   explicit SerialVecEnv(std::vector<std::unique_ptr<GoalEnv>> envs);

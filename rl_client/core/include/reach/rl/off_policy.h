@@ -23,6 +23,11 @@ namespace reach::rl {
 struct OffPolicyConfig {
   // Dimensions; TrainerFactory-style callers copy them from EnvSpec.
   int obs_dim = 0, goal_dim = 0, action_dim = 0;
+  // false: actor and critics see the observation alone, not the desired goal (an agent whose
+  // observation carries what it knows of the target, e.g. an image's latent). The goals still
+  // give the environment's rewards; HER and refinement, which rewrite or read the desired
+  // goal, are refused.
+  bool goal_input = true;
   std::vector<int> hidden = {256, 256};
   int batch_size = 256;
   int buffer_size = 1'000'000;
@@ -153,7 +158,7 @@ class OffPolicyAgent {
   virtual void loadModel(nn::BinaryReader& r) = 0;
   virtual std::vector<const nn::Mlp<Real>*> networks() const = 0;
 
-  int inputDim() const { return config_.obs_dim + config_.goal_dim; }
+  int inputDim() const { return config_.obs_dim + (config_.goal_input ? config_.goal_dim : 0); }
   // The critics' state: [obs; goal], plus toleranceFeature(tau) with tolerance relabelling.
   int criticStateDim() const { return inputDim() + (config_.her.relabelsTolerance() ? 1 : 0); }
   // The batch's normalised states as the actor and as the critics see them.
