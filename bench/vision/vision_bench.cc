@@ -12,6 +12,7 @@
 #include "reach/vision/classical_extractor.h"
 #include "reach/vision/cnn_extractor.h"
 #include "reach/vision/dataset.h"
+#include "reach/vision/feature_point_autoencoder.h"
 
 namespace {
 
@@ -80,6 +81,32 @@ void BM_CnnInference(benchmark::State& state) {
       2.0 * macs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CnnInference)->Unit(benchmark::kMicrosecond);
+
+// One training step's network work of the autoencoder that latent agents use, on a batch
+// of 64 frames: encoder and decoder forward, then backward into every parameter. FLOP: 2 per
+// multiply-add, forward + backward taken as three forward passes (a slight overcount: the
+// first layer computes no input gradient).
+void BM_AutoencoderForwardBackward(benchmark::State& state) {
+  Fixture& f = fixture();
+  const int batch = 64;
+  FeaturePointAutoencoder net(AutoencoderConfig{}, batch);
+  reach::Rng rng(1);
+  net.init(rng);
+  for (int b = 0; b < batch; ++b) net.setInput(b, f.frames[b % f.frames.size()].rgb.data());
+  const reach::nn::MatR drecon = reach::nn::MatR::Constant(net.reconSize(), batch, 1e-4f);
+  const double decoder = 16.0 * 128 + 128.0 * 128 + 128.0 * net.reconSize();
+  const double macs = 3.0 * (net.encoderMacsPerFrame() + decoder) * batch;
+  for (auto _ : state) {
+    net.zeroGrad();
+    net.forward(batch);
+    net.backward(batch, drecon);
+    benchmark::ClobberMemory();
+  }
+  state.counters["FLOP/s"] = benchmark::Counter(
+      2.0 * macs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel("batch 64, 120x120 frames, 8 points, 40x40 reconstruction");
+}
+BENCHMARK(BM_AutoencoderForwardBackward)->Unit(benchmark::kMillisecond);
 
 // Reset + frame (+ a frame without the target for the visible share) per frame, PNG files
 // and the index written; arg 0: the arm at its initial pose, 1: at random poses.

@@ -33,7 +33,7 @@ num_envs: 8
 seed: 5
 observation: {source: latent, frames: 96, epochs: 2, points: 4}
 hyperparameters: {learning_starts: 80, gradient_steps: 8, hidden: [32, 32], batch_size: 32}
-her: {strategy: none}
+her: {strategy: neighbour, k: 4, candidates: 64}
 curriculum: {type: none}
 evaluation: {episodes: 24, seed: 99}
 checkpoint_every: 240
@@ -50,6 +50,12 @@ TEST(LatentConfig, RefusesWhatWouldShowTheAgentTheTarget) {
     }
   };
   refused({"her.strategy=future"}, "her.strategy");
+  // Neighbour relabelling swaps whole observations: fine, in one-step episodes.
+  EXPECT_NO_THROW(parseExperimentConfig(kLatentYaml, {"her.strategy=neighbour"}));
+  refused({"her.strategy=neighbour", "max_tries=3"}, "her.strategy");
+  // With critics that see the target (asymmetric), goal relabelling is theirs to use.
+  EXPECT_NO_THROW(parseExperimentConfig(
+      kLatentYaml, {"her.strategy=future", "observation.critic_sees_target=true"}));
   refused({"hyperparameters.refine_iterations=3"}, "hyperparameters.refine_iterations");
   refused({"observation.source=pixels"}, "observation.source");
   refused({"observation.frames=3"}, "observation.frames");
@@ -73,7 +79,8 @@ TEST(LatentAgent, TrainsOnFramesAloneAndNeverSeesTheTarget) {
   ASSERT_TRUE(fs::exists(model));
   // Observation: end effector (3), joints (6), 4 points (8); the goal not in its input.
   EXPECT_EQ(r.agent->config().obs_dim, 3 + 6 + 8);
-  EXPECT_FALSE(r.agent->config().goal_input);
+  EXPECT_FALSE(r.agent->config().actor_goal_input);
+  EXPECT_FALSE(r.agent->config().critic_goal_input);
 
   // What the env gives: no row of any observation is the target's x or y, and the latent
   // differs between episodes whose targets differ.

@@ -85,6 +85,34 @@ INSTANTIATE_TEST_SUITE_P(All, SolvesOneStepToyArm,
                                            SolveCase{Algo::kSac, "sac", 6000, 0.75}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// An actor without the goal input (asymmetric: only the critics see it). The toy arm's
+// observation carries the target itself, so such an actor can still solve it; with HER it
+// learns only from the samples whose goal was not relabelled.
+TEST(AsymmetricActor, SeesTheObservationAloneAndStillLearns) {
+  ToyArmConfig env_cfg;
+  env_cfg.reward = {RewardType::kDense, 0.1};
+  auto env = makeEnv(env_cfg, 1, 7);
+  auto eval_env = makeEnv(env_cfg, 8, 1000);
+  OffPolicyConfig c = toyConfig(env_cfg);
+  c.actor_goal_input = false;
+  Sac agent(c);
+  EXPECT_EQ(agent.actor().inputSize(), c.obs_dim);
+  agent.learn(*env, 6000);
+  // 0.725 on this seed (the symmetric agents: 0.63-0.96 over seeds; a random policy 0.01),
+  // from a fifth of each batch.
+  EXPECT_GE(agent.evaluate(*eval_env, 200).success_rate, 0.5);
+
+  OffPolicyConfig bad = toyConfig(env_cfg);
+  bad.critic_goal_input = false;
+  EXPECT_THROW(Sac{bad}, std::invalid_argument);  // an actor that sees more than its critics
+  bad.actor_goal_input = false;
+  EXPECT_THROW(Sac{bad}, std::invalid_argument);  // HER for a goal no network sees
+  bad.her.strategy = HerStrategy::kNone;
+  EXPECT_NO_THROW(Sac{bad});
+  bad.refine.iterations = 3;
+  EXPECT_THROW(Sac{bad}, std::invalid_argument);  // refinement aims at an unseen goal
+}
+
 TEST(Determinism, SameSeedGivesIdenticalParameters) {
   for (Algo algo : {Algo::kTd3, Algo::kSac}) {
     ToyArmConfig env_cfg;

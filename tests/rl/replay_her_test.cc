@@ -65,6 +65,83 @@ TEST(ReplayBuffer, SaveLoadRestoresContents) {
   for (int i = 0; i < 7; ++i) EXPECT_EQ(a.episodeStart(i), b.episodeStart(i));
 }
 
+// Frames that come with observations (an actor that reads pixels) stay with their slot:
+// through wrap-around, HER sampling (Batch::slot) and a checkpoint.
+TEST(ReplayBuffer, KeepsEachObservationsFrameWithItsSlot) {
+  constexpr TransitionDims dims{3, 2, 1, 4};
+  const auto episode = [&](int id) {
+    EpisodeBuffer ep(dims);
+    VecR o(3), ag(2), dg(2), a(1);
+    o << id, 0, 0;
+    ag << 0, id;
+    dg << 1, 1;
+    a << 0;
+    const std::uint8_t frame[4] = {static_cast<std::uint8_t>(id), 7, 8, 9};
+    ep.append(o, ag, dg, a, 0.0f, o, ag, true, false, frame);
+    EXPECT_THROW(ep.append(o, ag, dg, a, 0.0f, o, ag, true, false), std::invalid_argument);
+    return ep;
+  };
+  ReplayBuffer a(dims, 5), b(dims, 5);
+  for (int id = 0; id < 8; ++id) a.addEpisode(episode(id));
+  HerSampler sampler(HerConfig{}, RewardFunction{});
+  Batch batch(dims, 32);
+  Rng rng(3);
+  sampler.sample(a, 32, rng, batch);
+  for (int j = 0; j < 32; ++j) {
+    const std::uint8_t* f = a.pixelsAt(batch.slot[j]);
+    EXPECT_EQ(f[0], static_cast<std::uint8_t>(batch.obs(0, j)));
+    EXPECT_EQ(f[3], 9);
+  }
+  nn::BinaryWriter w;
+  a.save(w);
+  nn::BinaryReader r(w.bytes());
+  b.load(r);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_TRUE(r.atEnd());
+}
+
+// Neighbour relabelling: a relabelled sample keeps its action and outcome, and takes the
+// observation and goal of the same other episode, the stored goal nearest its outcome.
+TEST(Her, NeighbourTakesTheObservationAndGoalOfTheEpisodeWhoseGoalIsNearest) {
+  ReplayBuffer rb(kDims, 64);
+  // Episode id: observation (id, 0, 0), goal (id, 0), outcome (id + 0.7, 0): nearest the
+  // goal of episode id + 1.
+  for (int id = 0; id < 40; ++id) {
+    EpisodeBuffer ep(kDims);
+    VecR o(3), ag(2), dg(2), a(1), ag2(2);
+    o << id, 0, 0;
+    ag << 0, 0;
+    dg << id, 0;
+    a << static_cast<Real>(id);
+    ag2 << id + 0.7f, 0;
+    ep.append(o, ag, dg, a, 0.0f, o, ag2, true, false);
+    rb.addEpisode(ep);
+  }
+  HerConfig cfg;
+  cfg.strategy = HerStrategy::kNeighbour;
+  cfg.k = 4;
+  cfg.neighbour_candidates = 4000;  // every episode is among them
+  HerSampler sampler(cfg, RewardFunction{RewardType::kSparse, 0.5});
+  Batch b(kDims, 200);
+  Rng rng(5);
+  sampler.sample(rb, 200, rng, b);
+  int relabelled = 0;
+  for (int j = 0; j < 200; ++j) {
+    const int own = static_cast<int>(b.action(0, j));
+    EXPECT_FLOAT_EQ(b.next_achieved(0, j), own + 0.7f);  // the outcome stays
+    EXPECT_EQ(b.obs(0, j), b.goal(0, j));                // observation and goal of one episode
+    if (b.relabelled(j) == 0) {
+      EXPECT_EQ(b.goal(0, j), own);
+      continue;
+    }
+    ++relabelled;
+    const int nearest = std::min(own + 1, 39);
+    EXPECT_EQ(b.goal(0, j), nearest) << "the nearest stored goal to " << own + 0.7;
+    EXPECT_EQ(b.reward(j), own < 39 ? 1.0f : 0.0f);  // 0.3 from it, within 0.5
+  }
+  EXPECT_GT(relabelled, 120);
+}
+
 struct HerCase {
   HerStrategy strategy;
   const char* name;

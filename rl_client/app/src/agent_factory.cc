@@ -58,10 +58,12 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.her.k = c.her.k;
   a.her.tolerance_fraction = c.her.tolerance_fraction;
   a.her.tolerance_scale = c.her.tolerance_scale;
+  a.her.neighbour_candidates = c.her.candidates;
   a.her.goal_offset_in_obs = goal_offset_in_obs;
   // Several tries: an episode ends on success, so relabelled goals must recompute it.
   a.her.terminate_on_success = c.max_tries > 1;
-  a.goal_input = !c.observation.latent();
+  a.actor_goal_input = !c.observation.latent();
+  a.critic_goal_input = !c.observation.latent() || c.observation.critic_sees_target;
   a.reward = makeReward(c, threshold);
   a.seed = c.seed;
   return a;

@@ -146,9 +146,9 @@ void parseHer(Section s, HerSettings& her) {
   s.get<std::string>(
       "strategy", her.strategy,
       [](const std::string& v) {
-        return v == "none" || v == "future" || v == "final" || v == "episode";
+        return v == "none" || v == "future" || v == "final" || v == "episode" || v == "neighbour";
       },
-      "none, future, final or episode");
+      "none, future, final, episode or neighbour");
   s.get<int>(
       "k", her.k, [](const int& v) { return v >= 0 && v <= 64; }, "in 0..64");
   s.get<double>(
@@ -157,6 +157,9 @@ void parseHer(Section s, HerSettings& her) {
   s.get<double>(
       "tolerance_scale", her.tolerance_scale, [](const double& v) { return v >= 1 && v <= 100; },
       "in [1, 100]");
+  s.get<int>(
+      "candidates", her.candidates, [](const int& v) { return v >= 1 && v <= 100000; },
+      "in 1..100000");
   s.rejectUnknown();
 }
 
@@ -164,6 +167,7 @@ void parseObservation(Section s, ObservationSettings& o) {
   s.get<std::string>(
       "source", o.source, [](const std::string& v) { return v == "truth" || v == "latent"; },
       "truth or latent");
+  s.get("critic_sees_target", o.critic_sees_target);
   s.get<int>(
       "frames", o.frames, [](const int& v) { return v >= 16 && v <= 100000; }, "in 16..100000");
   s.get<int>(
@@ -176,13 +180,17 @@ void parseObservation(Section s, ObservationSettings& o) {
   s.rejectUnknown();
 }
 
-// A latent agent never sees the target's position: HER (which writes a relabelled one into
-// what the agent sees) and refinement (which aims at it) would give it away.
+// A latent agent's actor never sees the target's position, so refinement (which aims at it)
+// and cloning are out; HER relabels a goal that only critics that see the target can use.
 void checkLatent(const ExperimentConfig& c) {
   if (!c.observation.latent()) return;
-  if (c.her.strategy != "none" && c.her.k > 0) {
-    fail("her.strategy", "must be none with observation.source latent");
+  const bool goal_relabelling = c.her.strategy != "none" && c.her.strategy != "neighbour";
+  if (goal_relabelling && c.her.k > 0 && !c.observation.critic_sees_target) {
+    fail("her.strategy",
+         "must be none or neighbour with observation.source latent (unless critic_sees_target)");
   }
+  if (c.hp.bc_weight > 0)
+    fail("hyperparameters.bc_weight", "must be 0 with observation.source latent");
   if (c.hp.refine_iterations > 0) {
     fail("hyperparameters.refine_iterations", "must be 0 with observation.source latent");
   }
@@ -383,6 +391,10 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
   root.rejectUnknown();
   checkRefinement(c);
   checkLatent(c);
+  // Another episode's observation with this one's action: the same start state, one step.
+  if (c.her.strategy == "neighbour" && c.max_tries > 1) {
+    fail("her.strategy", "neighbour needs one-step episodes (max_tries 1)");
+  }
   return c;
 }
 

@@ -21,6 +21,7 @@ void GoalObservationBatch::resize(const EnvSpec& spec, int n) {
   observation = MatR::Zero(spec.obs_dim, n);
   achieved_goal = MatR::Zero(spec.goal_dim, n);
   desired_goal = MatR::Zero(spec.goal_dim, n);
+  pixels.assign(static_cast<std::size_t>(n) * spec.pixel_bytes, 0);
 }
 
 void StepBatch::resize(const EnvSpec& spec, int n) {

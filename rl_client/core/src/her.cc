@@ -1,6 +1,7 @@
 #include "reach/rl/her.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace reach::rl {
@@ -10,6 +11,7 @@ std::optional<HerStrategy> parseHerStrategy(std::string_view name) {
   if (name == "future") return HerStrategy::kFuture;
   if (name == "final") return HerStrategy::kFinal;
   if (name == "episode") return HerStrategy::kEpisode;
+  if (name == "neighbour") return HerStrategy::kNeighbour;
   return std::nullopt;
 }
 
@@ -22,7 +24,8 @@ Batch::Batch(TransitionDims d, int max_batch)
       reward(VecR::Zero(max_batch)),
       terminated(VecR::Zero(max_batch)),
       relabelled(VecR::Zero(max_batch)),
-      tolerance(VecR::Zero(max_batch)) {}
+      tolerance(VecR::Zero(max_batch)),
+      slot(max_batch, 0) {}
 
 // Slot whose next achieved goal becomes the new desired goal of slot i.
 int HerSampler::relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const {
@@ -36,9 +39,25 @@ int HerSampler::relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const
     case HerStrategy::kEpisode:
       return buffer.slot(start, static_cast<int>(rng.below(len)));
     case HerStrategy::kNone:
+    case HerStrategy::kNeighbour:
       break;
   }
   return i;
+}
+
+int HerSampler::nearestGoal(const ReplayBuffer& buffer, int i, Rng& rng) const {
+  const auto outcome = buffer.next_achieved.col(i);
+  int best = i;
+  Real best_d2 = std::numeric_limits<Real>::infinity();
+  for (int c = 0; c < config_.neighbour_candidates; ++c) {
+    const int j = buffer.sampleIndex(rng);
+    const Real d2 = (buffer.desired.col(j) - outcome).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = j;
+    }
+  }
+  return best;
 }
 
 // Log-uniform: as many relabelled thresholds per doubling of tau.
@@ -61,6 +80,7 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
   const bool tolerance = config_.relabelsTolerance();
   for (int j = 0; j < n; ++j) {
     const int i = buffer.sampleIndex(rng);
+    out.slot[j] = i;
     out.obs.col(j) = buffer.obs.col(i);
     out.next_obs.col(j) = buffer.next_obs.col(i);
     out.action.col(j) = buffer.action.col(i);
@@ -75,6 +95,13 @@ void HerSampler::sample(const ReplayBuffer& buffer, int n, Rng& rng, Batch& out)
     out.relabelled(j) = relabel ? 1 : 0;
     if (!relabel) {
       out.goal.col(j) = buffer.desired.col(i);
+      continue;
+    }
+    if (config_.strategy == HerStrategy::kNeighbour) {
+      const int src = nearestGoal(buffer, i, rng);
+      out.slot[j] = src;
+      out.obs.col(j) = buffer.obs.col(src);
+      out.goal.col(j) = buffer.desired.col(src);
       continue;
     }
     out.goal.col(j) = buffer.next_achieved.col(relabelSource(buffer, i, rng));

@@ -12,7 +12,9 @@ namespace {
 constexpr std::uint32_t kCheckpointVersion = 1;
 constexpr std::uint64_t kEvalStream = 2;
 
-TransitionDims dimsOf(const OffPolicyConfig& c) { return {c.obs_dim, c.goal_dim, c.action_dim}; }
+TransitionDims dimsOf(const OffPolicyConfig& c) {
+  return {c.obs_dim, c.goal_dim, c.action_dim, c.pixel_bytes};
+}
 
 }  // namespace
 
@@ -31,31 +33,62 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
   }
-  if (!config.goal_input &&
-      (config.her.strategy != HerStrategy::kNone || config.refine.enabled())) {
-    // Both rewrite or read the desired goal, which such an agent never sees.
+  if (config.actor_goal_input && !config.critic_goal_input) {
     throw std::invalid_argument(
-        "OffPolicyConfig: an agent that does not see the goal takes neither HER nor refinement");
+        "OffPolicyConfig: an actor that sees the goal needs critics that do");
+  }
+  // Goal relabelling needs critics that see the goal; neighbour relabelling swaps whole
+  // observations and needs none.
+  const bool her = config.her.strategy != HerStrategy::kNone &&
+                   config.her.strategy != HerStrategy::kNeighbour && config.her.k > 0;
+  if (!config.actor_goal_input && config.refine.enabled()) {
+    throw std::invalid_argument(
+        "OffPolicyConfig: refinement aims at the goal the actor does not see");
+  }
+  if (!config.actor_goal_input && config.bc_weight > 0) {
+    throw std::invalid_argument("OffPolicyConfig: cloning needs an actor that sees the goal");
+  }
+  if (!config.critic_goal_input && her) {
+    throw std::invalid_argument("OffPolicyConfig: HER relabels a goal that no network sees");
   }
   state_ = MatR::Zero(criticStateDim(), config.batch_size);
   next_state_nt_ = MatR::Zero(criticStateDim(), config.batch_size);
   nt_obs_ = MatR::Zero(config.obs_dim, config.batch_size);
   nt_goal_ = MatR::Zero(config.goal_dim, config.batch_size);
   act_input_ = MatR::Zero(inputDim(), config.max_act_batch);
+  if (!config.actor_goal_input && config.critic_goal_input) {
+    actor_state_ = MatR::Zero(criticStateDim(), config.batch_size);
+  }
   nonterminal_.reserve(config.batch_size);
+  actor_columns_.reserve(config.batch_size);
 }
 
 void OffPolicyAgent::normalizeInto(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& goal,
-                                   MatRef<Real> out) const {
+                                   bool with_goal, MatRef<Real> out) const {
   if (config_.normalize) {
     obs_norm_.normalize(obs, out.topRows(config_.obs_dim));
-    if (config_.goal_input) {
-      goal_norm_.normalize(goal, out.middleRows(config_.obs_dim, config_.goal_dim));
-    }
+    if (with_goal) goal_norm_.normalize(goal, out.middleRows(config_.obs_dim, config_.goal_dim));
   } else {
     out.topRows(config_.obs_dim) = obs;
-    if (config_.goal_input) out.middleRows(config_.obs_dim, config_.goal_dim) = goal;
+    if (with_goal) out.middleRows(config_.obs_dim, config_.goal_dim) = goal;
   }
+}
+
+int OffPolicyAgent::actorSamples(const Batch& batch) {
+  // Only goal relabelling leaves a sample's observation with another goal.
+  actor_batch_ = actor_state_.size() > 0 && config_.her.strategy != HerStrategy::kNone &&
+                 config_.her.strategy != HerStrategy::kNeighbour && config_.her.k > 0;
+  actor_columns_.clear();
+  if (!actor_batch_) {
+    for (int j = 0; j < batch.size; ++j) actor_columns_.push_back(j);
+    return batch.size;
+  }
+  for (int j = 0; j < batch.size; ++j) {
+    if (batch.relabelled(j) != 0) continue;
+    actor_state_.col(static_cast<int>(actor_columns_.size())) = state_.col(j);
+    actor_columns_.push_back(j);
+  }
+  return static_cast<int>(actor_columns_.size());
 }
 
 int OffPolicyAgent::gatherNonTerminal(const Batch& batch) {
@@ -69,11 +102,12 @@ int OffPolicyAgent::gatherNonTerminal(const Batch& batch) {
     nt_goal_.col(k) = batch.goal.col(nonterminal_[k]);
   }
   if (n == 0) return 0;
-  normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n),
-                next_state_nt_.topRows(inputDim()).leftCols(n));
+  const int rows = config_.obs_dim + stateGoalRows();
+  normalizeInto(nt_obs_.leftCols(n), nt_goal_.leftCols(n), config_.critic_goal_input,
+                next_state_nt_.topRows(rows).leftCols(n));
   if (config_.her.relabelsTolerance()) {
     for (int k = 0; k < n; ++k) {
-      next_state_nt_(inputDim(), k) = toleranceFeature(batch.tolerance(nonterminal_[k]));
+      next_state_nt_(rows, k) = toleranceFeature(batch.tolerance(nonterminal_[k]));
     }
   }
   return n;
@@ -95,11 +129,11 @@ void OffPolicyAgent::train(int updates) {
   const int b = config_.batch_size;
   for (int u = 0; u < updates; ++u) {
     sampler_.sample(replay_, b, rng_, batch_);
-    normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b),
-                  state_.topRows(inputDim()).leftCols(b));
+    const int rows = config_.obs_dim + stateGoalRows();
+    normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b), config_.critic_goal_input,
+                  state_.topRows(rows).leftCols(b));
     if (config_.her.relabelsTolerance()) {
-      state_.row(inputDim()).head(b) =
-          batch_.tolerance.head(b).unaryExpr(&toleranceFeature).transpose();
+      state_.row(rows).head(b) = batch_.tolerance.head(b).unaryExpr(&toleranceFeature).transpose();
     }
     update(batch_);
     ++updates_;
@@ -128,7 +162,10 @@ void OffPolicyAgent::act(const GoalObservationBatch& obs, bool deterministic, Ma
   for (int s = 0; s < n; s += config_.max_act_batch) {
     const int c = std::min(config_.max_act_batch, n - s);
     normalizeInto(obs.observation.middleCols(s, c), obs.desired_goal.middleCols(s, c),
-                  act_input_.leftCols(c));
+                  config_.actor_goal_input, act_input_.leftCols(c));
+    act_pixels_ = config_.pixel_bytes > 0
+                      ? obs.pixels.data() + static_cast<std::size_t>(s) * config_.pixel_bytes
+                      : nullptr;
     policy(act_input_.leftCols(c), deterministic, actions.middleCols(s, c));
   }
 }
@@ -158,7 +195,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
                            TrainingCallback* callback) {
   const EnvSpec spec = env.spec();
   if (spec.obs_dim != config_.obs_dim || spec.goal_dim != config_.goal_dim ||
-      spec.action_dim != config_.action_dim) {
+      spec.action_dim != config_.action_dim || spec.pixel_bytes != config_.pixel_bytes) {
     throw std::invalid_argument("environment dimensions differ from the agent's");
   }
   const int n = env.numEnvs();
@@ -206,9 +243,12 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
         continue;
       }
       const bool done = step.terminated[i] || step.truncated[i];
+      const std::uint8_t* frame = config_.pixel_bytes > 0
+                                      ? obs.pixels.data() + std::size_t{1} * i * config_.pixel_bytes
+                                      : nullptr;
       episodes[i].append(obs.observation.col(i), obs.achieved_goal.col(i), obs.desired_goal.col(i),
                          actions.col(i), step.reward(i), step.obs.observation.col(i),
-                         step.obs.achieved_goal.col(i), step.terminated[i], step.success[i]);
+                         step.obs.achieved_goal.col(i), step.terminated[i], step.success[i], frame);
       returns[i] += step.reward(i);
       mask[i] = done;
       if (!done) continue;
@@ -224,6 +264,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     obs.observation = step.obs.observation;
     obs.achieved_goal = step.obs.achieved_goal;
     obs.desired_goal = step.obs.desired_goal;
+    obs.pixels = step.obs.pixels;
     if (any_done) env.reset(mask, seeds, obs);
     env_steps_ += n;
     if (!stepper && train_now) train(config_.gradient_steps);
@@ -273,6 +314,7 @@ EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
       obs.observation = step.obs.observation;
       obs.achieved_goal = step.obs.achieved_goal;
       obs.desired_goal = step.obs.desired_goal;
+      obs.pixels = step.obs.pixels;
       // Finished envs are restarted (and ignored) so that every env can be stepped.
       if (open > 0) {
         for (int i = 0; i < n; ++i)

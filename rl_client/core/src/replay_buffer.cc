@@ -26,6 +26,7 @@ void growCols(MatR& m, int n) { m.conservativeResize(Eigen::NoChange, n); }
 EpisodeBuffer::EpisodeBuffer(TransitionDims dims, int reserve_steps) : dims_(dims) {
   allocate(dims, std::max(1, reserve_steps), obs, achieved, desired, action, next_obs,
            next_achieved, reward, terminated, success);
+  pixels.resize(static_cast<std::size_t>(obs.cols()) * dims.pixels);
 }
 
 void EpisodeBuffer::grow(int steps) {
@@ -33,12 +34,16 @@ void EpisodeBuffer::grow(int steps) {
     growCols(*m, steps);
   }
   for (VecR* v : {&reward, &terminated, &success}) v->conservativeResize(steps);
+  pixels.resize(static_cast<std::size_t>(steps) * dims_.pixels);
 }
 
 void EpisodeBuffer::append(const ConstMatRef<Real>& o, const ConstMatRef<Real>& ag,
                            const ConstMatRef<Real>& dg, const ConstMatRef<Real>& a, Real r,
                            const ConstMatRef<Real>& o2, const ConstMatRef<Real>& ag2, bool term,
-                           bool succ) {
+                           bool succ, const std::uint8_t* frame) {
+  if ((frame != nullptr) != (dims_.pixels > 0)) {
+    throw std::invalid_argument("EpisodeBuffer: a frame with every observation, or none");
+  }
   if (length_ == obs.cols()) grow(2 * length_);
   const int t = length_++;
   obs.col(t) = o;
@@ -50,12 +55,14 @@ void EpisodeBuffer::append(const ConstMatRef<Real>& o, const ConstMatRef<Real>& 
   reward(t) = r;
   terminated(t) = term ? 1 : 0;
   success(t) = succ ? 1 : 0;
+  if (frame) std::copy(frame, frame + dims_.pixels, pixels.data() + std::size_t{1} * t * dims_.pixels);
 }
 
 ReplayBuffer::ReplayBuffer(TransitionDims dims, int capacity) : dims_(dims), capacity_(capacity) {
   if (capacity < 1) throw std::invalid_argument("replay capacity must be positive");
   allocate(dims, capacity, obs, achieved, desired, action, next_obs, next_achieved, reward,
            terminated, success);
+  pixels.resize(static_cast<std::size_t>(capacity) * dims.pixels);
   ep_start_.assign(capacity, 0);
   ep_len_.assign(capacity, 0);
 }
@@ -89,6 +96,10 @@ void ReplayBuffer::addEpisode(const EpisodeBuffer& ep) {
     reward(j) = ep.reward(t);
     terminated(j) = ep.terminated(t);
     success(j) = ep.success(t);
+    if (dims_.pixels > 0) {
+      const std::size_t bytes = dims_.pixels;
+      std::copy_n(ep.pixels.data() + t * bytes, bytes, pixels.data() + j * bytes);
+    }
     ep_start_[j] = start;
     ep_len_[j] = len;
   }
@@ -113,6 +124,11 @@ void ReplayBuffer::save(nn::BinaryWriter& w) const {
     w.pod(ep_start_[i]);
     w.pod(ep_len_[i]);
   }
+  // Frames only for agents that have them: other checkpoints keep their format.
+  if (dims_.pixels > 0) {
+    w.pod(static_cast<std::int64_t>(pixels.size()));
+    w.raw(pixels.data(), pixels.size());
+  }
 }
 
 void ReplayBuffer::load(nn::BinaryReader& r) {
@@ -127,6 +143,12 @@ void ReplayBuffer::load(nn::BinaryReader& r) {
   for (int i = 0; i < capacity_; ++i) {
     ep_start_[i] = r.pod<std::int32_t>();
     ep_len_[i] = r.pod<std::int32_t>();
+  }
+  if (dims_.pixels > 0) {
+    if (r.pod<std::int64_t>() != static_cast<std::int64_t>(pixels.size())) {
+      throw std::runtime_error("checkpoint: replay frames differ in size");
+    }
+    r.raw(pixels.data(), pixels.size());
   }
 }
 

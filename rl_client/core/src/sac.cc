@@ -72,11 +72,12 @@ void Sac::computeTargets(const Batch& batch) {
 // Actor: minimise mean(alpha log pi(a|s) - min_i Q_i(s, a)) with a reparameterised.
 // Alpha: minimise -log_alpha * mean(log pi + target_entropy) (SB3's form).
 void Sac::updateActorAndAlpha(const Batch& batch) {
-  const int b = batch.size;
-  actor_.forward(actorState(b));
+  const int b = actorSamples(batch);
+  if (b == 0) return;
+  actor_.forward(actorUpdateState(b));
   drawNoise(b);
   head_.sample<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), logp_.leftCols(b));
-  const auto d_action = critics_.minActionGrad(criticState(b), action_.leftCols(b));
+  const auto d_action = critics_.minActionGrad(criticUpdateState(b), action_.leftCols(b));
   const Real alpha = std::exp(log_alpha_);
   d_logp_.leftCols(b).setConstant(alpha / static_cast<Real>(b));
   head_.backward<Real>(actor_.output(b), eps_.leftCols(b), action_.leftCols(b), d_action,

@@ -70,9 +70,11 @@ void Td3::computeTargets(const Batch& batch) {
 }
 
 // Deterministic policy gradient through the first critic: minimise -mean Q1(s, pi(s)).
-void Td3::updateActor(int b) {
-  actor_.forward(actorState(b));
-  actor_.gradOutput(b) = critics_.firstActionGrad(criticState(b), actor_.output(b));
+void Td3::updateActor(const Batch& batch) {
+  const int b = actorSamples(batch);
+  if (b == 0) return;
+  actor_.forward(actorUpdateState(b));
+  actor_.gradOutput(b) = critics_.firstActionGrad(criticUpdateState(b), actor_.output(b));
   actor_.zeroGrad();
   actor_.backward(b, true, false);
   actor_opt_.step();
@@ -86,7 +88,7 @@ void Td3::update(const Batch& batch) {
   critics_.fit(criticState(b), batch.action.leftCols(b), y_, b);
   const int delay = std::max(1, config_.policy_delay);
   if ((updates_ + 1) % delay != 0) return;
-  updateActor(b);
+  updateActor(batch);
   const Real tau = static_cast<Real>(config_.tau);
   actor_target_.polyakFrom(actor_, tau);
   critics_.polyak(tau);

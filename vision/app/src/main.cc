@@ -3,6 +3,7 @@
 //   extract  run an extractor over a data set and report its error and declined frames
 //   train-cnn          train the CNN extractor (labels: the target's image)
 //   train-autoencoder  train the feature-point autoencoder on frames alone (no labels)
+//   reconstruct        a trained autoencoder's reconstructions and report on a data set
 //   pictures           the extractors' stages and estimates drawn on frames
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -242,6 +243,34 @@ void printReconstruction(const char* what, const ReconstructionReport& r) {
       what, r.frames, r.foreground_rms, r.erased_rms, r.background_rms, 100 * r.kept_share);
 }
 
+// The reconstruction report on a data set's frames (when given) and the reconstructions of
+// the first frames of another beside their inputs (when a folder is given).
+void reportAutoencoder(FeaturePointAutoencoder& model, const std::string& test,
+                       const std::string& picture_data, const std::string& pictures,
+                       double foreground_threshold) {
+  if (!test.empty()) {
+    FrameSet frames;
+    frames.add(Dataset::open(test));
+    printReconstruction("test", evaluateReconstruction(model, frames, foreground_threshold));
+  }
+  if (pictures.empty()) return;
+  const Dataset d = Dataset::open(picture_data);
+  std::vector<reach::png::RgbImage> rows;
+  for (std::size_t i = 0; i < std::min<std::size_t>(8, d.size()); ++i) {
+    rows.push_back(reconstructionPicture(d.frame(i), model));
+  }
+  std::filesystem::create_directories(pictures);
+  const std::string path = pictures + "/autoencoder_reconstructions.png";
+  reach::png::writeFile(path, tile(rows, 2));
+  std::printf("pictures: %s\n", path.c_str());
+}
+
+int runReconstruct(const AutoencoderArgs& a) {
+  FeaturePointAutoencoder model = loadAutoencoderModel(a.out, 1);
+  reportAutoencoder(model, a.test, a.test, a.pictures, a.options.foreground_threshold);
+  return 0;
+}
+
 int runTrainAutoencoder(const AutoencoderArgs& a) {
   FrameSet set;
   for (std::size_t i = 0; i < a.data.size(); ++i) {
@@ -260,23 +289,8 @@ int runTrainAutoencoder(const AutoencoderArgs& a) {
   std::printf("model: %s (%lld parameters, encoder %.1f M multiply-adds per frame)\n",
               a.out.c_str(), static_cast<long long>(model.numParams()),
               1e-6 * model.encoderMacsPerFrame());
-  if (!a.test.empty()) {
-    FrameSet test;
-    test.add(Dataset::open(a.test));
-    printReconstruction("test",
-                        evaluateReconstruction(model, test, a.options.foreground_threshold));
-  }
-  if (!a.pictures.empty()) {
-    const Dataset d = Dataset::open(a.test.empty() ? a.data.front() : a.test);
-    std::vector<reach::png::RgbImage> rows;
-    for (std::size_t i = 0; i < std::min<std::size_t>(8, d.size()); ++i) {
-      rows.push_back(reconstructionPicture(d.frame(i), model));
-    }
-    std::filesystem::create_directories(a.pictures);
-    const std::string path = a.pictures + "/autoencoder_reconstructions.png";
-    reach::png::writeFile(path, tile(rows, 2));
-    std::printf("pictures: %s\n", path.c_str());
-  }
+  reportAutoencoder(model, a.test, a.test.empty() ? a.data.front() : a.test, a.pictures,
+                    a.options.foreground_threshold);
   return 0;
 }
 
@@ -351,6 +365,14 @@ int main(int argc, char** argv) {
                    "extra weight of pixels unlike the background (0: a plain loss)")
       ->check(CLI::Range(0.0, 1e4));
 
+  AutoencoderArgs rc;
+  auto* reconstruct = app.add_subcommand(
+      "reconstruct", "an autoencoder's reconstructions and feature points on a data set");
+  reconstruct->add_option("--model", rc.out, "autoencoder model (e.g. RUN/autoencoder.bin)")
+      ->required();
+  reconstruct->add_option("--data", rc.test, "data set folder")->required();
+  reconstruct->add_option("--pictures", rc.pictures, "folder for the picture");
+
   PicturesArgs pic;
   auto* pictures = app.add_subcommand("pictures", "the classical stages drawn for some frames");
   pictures->add_option("--data", pic.data, "data set folder")->required();
@@ -369,6 +391,7 @@ int main(int argc, char** argv) {
     if (*pictures) return runPictures(pic);
     if (*train) return runTrainCnn(tr);
     if (*autoencoder) return runTrainAutoencoder(ae);
+    if (*reconstruct) return runReconstruct(rc);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-vision: %s\n", e.what());
     return 1;

@@ -34,6 +34,10 @@ class BinaryWriter {
     Mat<T> m = v;
     matrix(m);
   }
+  // n raw bytes (the caller records how many).
+  void raw(const std::uint8_t* data, std::size_t n) {
+    bytes_.append(reinterpret_cast<const char*>(data), n);
+  }
   const std::string& bytes() const { return bytes_; }
 
  private:
@@ -81,6 +85,11 @@ class BinaryReader {
     Mat<T> m(v.size(), 1);
     matrix(m);
     v = m;
+  }
+  void raw(std::uint8_t* data, std::size_t n) {
+    need(n);
+    std::memcpy(data, bytes_.data() + pos_, n);
+    pos_ += n;
   }
   bool atEnd() const { return pos_ == bytes_.size(); }
 

@@ -49,12 +49,13 @@ struct Hyperparameters {
 };
 
 struct HerSettings {
-  std::string strategy = "future";  // none | future | final | episode
+  std::string strategy = "future";  // none | future | final | episode | neighbour (rl/her.h)
   int k = 4;
   // Tolerance relabelling (rl/her.h): share of samples whose threshold is relabelled, up to
   // tolerance_scale times the current one; 0: off.
   double tolerance_fraction = 0.0;
   double tolerance_scale = 8.0;
+  int candidates = 256;  // neighbour: stored episodes drawn per relabelled sample
 };
 
 struct Stage {
@@ -80,9 +81,12 @@ struct CurriculumSettings {
 // What the agent observes of the target. truth: the simulator's position (the paper's
 // ground-truth rows). latent: the feature points of an autoencoder trained, before the
 // agent, on top-view frames alone (vision/feature_point_autoencoder.h); the agent's actor
-// and critics then see [end effector, joints, latent] and never the target's position.
+// then sees [end effector, joints, latent] and never the target's position. Its critics see
+// the same, or (critic_sees_target, an asymmetric actor-critic) the target's position too,
+// in training only: evaluation runs the actor alone.
 struct ObservationSettings {
   std::string source = "truth";  // truth | latent
+  bool critic_sees_target = false;
   // The autoencoder (latent only): frames recorded from the server, its training.
   int frames = 3000;
   int epochs = 20;

@@ -3,7 +3,7 @@
 // autoencoder's encoder, and the observation becomes [end effector xyz, q1..q6, latent]
 // (the target's position, rows 3..5 of the Reach layout, left out). The goals pass through
 // unchanged: the environment's rewards and distances come from them, but an agent built
-// with goal_input = false (rl/off_policy.h) never sees the desired one.
+// with actor_goal_input = false (rl/off_policy.h) never sees the desired one.
 #include <memory>
 #include <vector>
 

@@ -19,6 +19,7 @@ struct EnvSpec {
   int goal_dim = 0;
   int action_dim = 0;
   int max_episode_steps = 1;  // truncation limit
+  int pixel_bytes = 0;        // a camera frame with each observation (0: none)
 };
 
 struct GoalObservation {
@@ -54,9 +55,11 @@ class GoalEnv {
   }
 };
 
-// Observations of N environments, one column each.
+// Observations of N environments, one column each; with EnvSpec.pixel_bytes, each env's
+// camera frame too (pixel_bytes each, env after env).
 struct GoalObservationBatch {
   MatR observation, achieved_goal, desired_goal;
+  std::vector<std::uint8_t> pixels;
   void resize(const EnvSpec& spec, int n);
 };
 

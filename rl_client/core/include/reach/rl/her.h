@@ -4,6 +4,15 @@
 // in the same episode (future), at its end (final) or anywhere in it (episode); rewards are
 // then recomputed for the whole batch with the current threshold. In one-step episodes every
 // strategy picks the step's own achieved goal.
+//
+// neighbour (one-step episodes that all start from the same state, as Reach's do: the arm at
+// its initial pose) relabels the other way round: the sample keeps its action and outcome
+// and takes the observation and goal of another stored episode, the one whose goal is
+// nearest the outcome among `neighbour_candidates` drawn at random. The same action from the
+// same start reaches the same place, so the pair is a real transition with an exact reward,
+// and the observation stays the one that goes with the goal: for an agent whose observation
+// shows the target (a latent, a frame) instead of telling it, where goal relabelling would
+// leave it showing another.
 #include <cmath>
 #include <optional>
 #include <string_view>
@@ -14,7 +23,7 @@
 
 namespace reach::rl {
 
-enum class HerStrategy { kNone, kFuture, kFinal, kEpisode };
+enum class HerStrategy { kNone, kFuture, kFinal, kEpisode, kNeighbour };
 std::optional<HerStrategy> parseHerStrategy(std::string_view name);
 
 struct HerConfig {
@@ -37,6 +46,7 @@ struct HerConfig {
   // a gradient toward it. 0: off (the critics see no threshold).
   double tolerance_fraction = 0.0;
   double tolerance_scale = 8.0;
+  int neighbour_candidates = 256;  // kNeighbour: stored episodes drawn per relabelled sample
   bool relabelsTolerance() const { return tolerance_fraction > 0; }
 };
 
@@ -49,7 +59,8 @@ struct Batch {
   int size = 0;
   MatR obs, next_obs, goal, action, next_achieved;
   VecR reward, terminated, relabelled;
-  VecR tolerance;  // each sample's success threshold (m), with tolerance relabelling only
+  VecR tolerance;         // each sample's success threshold (m), with tolerance relabelling only
+  std::vector<int> slot;  // each sample's replay slot (its frame: ReplayBuffer::pixelsAt)
 };
 
 class HerSampler {
@@ -64,6 +75,9 @@ class HerSampler {
 
  private:
   int relabelSource(const ReplayBuffer& buffer, int i, Rng& rng) const;
+  // kNeighbour: of the candidates drawn, the slot whose desired goal is nearest slot i's
+  // outcome.
+  int nearestGoal(const ReplayBuffer& buffer, int i, Rng& rng) const;
   void drawTolerances(int n, Rng& rng, Batch& out) const;
   HerConfig config_;
   RewardFunction reward_;

@@ -23,11 +23,18 @@ namespace reach::rl {
 struct OffPolicyConfig {
   // Dimensions; TrainerFactory-style callers copy them from EnvSpec.
   int obs_dim = 0, goal_dim = 0, action_dim = 0;
-  // false: actor and critics see the observation alone, not the desired goal (an agent whose
-  // observation carries what it knows of the target, e.g. an image's latent). The goals still
-  // give the environment's rewards; HER and refinement, which rewrite or read the desired
-  // goal, are refused.
-  bool goal_input = true;
+  // Whether the actor and the critics see the desired goal beside the observation. An agent
+  // whose observation carries what it knows of the target (an image's latent) has an actor
+  // without it; its critics may see it in training (asymmetric actor-critic: the actor alone
+  // acts, so evaluation needs no goal) or not (symmetric; HER then has nothing to relabel and
+  // is refused). An actor without the goal learns only from samples whose goal HER did not
+  // relabel: its observation belongs to the episode's own goal. Refinement, which aims at the
+  // desired goal, needs an actor that sees it.
+  bool actor_goal_input = true;
+  bool critic_goal_input = true;
+  // Bytes of the camera frame that comes with each observation (EnvSpec.pixel_bytes); kept in
+  // the replay for an actor that reads it (Sac with pixels, rl/pixel_encoder.h).
+  int pixel_bytes = 0;
   std::vector<int> hidden = {256, 256};
   int batch_size = 256;
   int buffer_size = 1'000'000;
@@ -158,9 +165,15 @@ class OffPolicyAgent {
   virtual void loadModel(nn::BinaryReader& r) = 0;
   virtual std::vector<const nn::Mlp<Real>*> networks() const = 0;
 
-  int inputDim() const { return config_.obs_dim + (config_.goal_input ? config_.goal_dim : 0); }
+  int inputDim() const {
+    return config_.obs_dim + (config_.actor_goal_input ? config_.goal_dim : 0);
+  }
+  // The goal rows of the critics' state (and of state_).
+  int stateGoalRows() const { return config_.critic_goal_input ? config_.goal_dim : 0; }
   // The critics' state: [obs; goal], plus toleranceFeature(tau) with tolerance relabelling.
-  int criticStateDim() const { return inputDim() + (config_.her.relabelsTolerance() ? 1 : 0); }
+  int criticStateDim() const {
+    return config_.obs_dim + stateGoalRows() + (config_.her.relabelsTolerance() ? 1 : 0);
+  }
   // The batch's normalised states as the actor and as the critics see them.
   ConstMatRef<Real> actorState(int b) const { return state_.topRows(inputDim()).leftCols(b); }
   ConstMatRef<Real> criticState(int b) const { return state_.leftCols(b); }
@@ -169,6 +182,15 @@ class OffPolicyAgent {
     return next_state_nt_.topRows(inputDim()).leftCols(n);
   }
   ConstMatRef<Real> criticNextState(int n) const { return next_state_nt_.leftCols(n); }
+  // The samples of the batch an actor update learns from (actorSamples() of them) and their
+  // states: the whole batch, or its samples with their own goal for an actor without it.
+  int actorSamples(const Batch& batch);
+  ConstMatRef<Real> actorUpdateState(int n) const {
+    return actor_batch_ ? actor_state_.topRows(inputDim()).leftCols(n) : actorState(n);
+  }
+  ConstMatRef<Real> criticUpdateState(int n) const {
+    return actor_batch_ ? actor_state_.leftCols(n) : criticState(n);
+  }
   // With probability random_action_fraction, overwrites action with a uniform one (keeps
   // every branch of the action space in the replay); says whether it did.
   bool maybeRandomAction(MatRef<Real> action);
@@ -182,11 +204,17 @@ class OffPolicyAgent {
   OffPolicyConfig config_;
   Rng rng_;
   MatR state_, next_state_nt_;  // criticStateDim() rows
+  // The frames of the columns policy() is given (act(); nullptr without frames).
+  const std::uint8_t* act_pixels_ = nullptr;
+  std::vector<int> actor_columns_;  // the batch columns actorSamples() kept
+  MatR actor_state_;            // actorSamples()' gathered states, when gathered
+  bool actor_batch_ = false;    // whether the last actorSamples() gathered
   std::vector<int> nonterminal_;
   std::int64_t updates_ = 0;
 
  private:
-  void normalizeInto(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& goal,
+  // out = normalised [obs; goal], the goal rows only when with_goal.
+  void normalizeInto(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& goal, bool with_goal,
                      MatRef<Real> out) const;
   void randomActions(MatRef<Real> out);
 

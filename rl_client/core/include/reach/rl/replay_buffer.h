@@ -16,6 +16,7 @@ struct TransitionDims {
   int obs = 0;
   int goal = 0;
   int action = 0;
+  int pixels = 0;  // bytes of the camera frame that comes with an observation (0: none)
 };
 
 // One running episode, one column per step; grows (rarely) to the longest episode seen.
@@ -27,12 +28,13 @@ class EpisodeBuffer {
   void append(const ConstMatRef<Real>& obs, const ConstMatRef<Real>& achieved,
               const ConstMatRef<Real>& desired, const ConstMatRef<Real>& action, Real reward,
               const ConstMatRef<Real>& next_obs, const ConstMatRef<Real>& next_achieved,
-              bool terminated, bool success);
+              bool terminated, bool success, const std::uint8_t* pixels = nullptr);
   int length() const { return length_; }
   TransitionDims dims() const { return dims_; }
 
   MatR obs, achieved, desired, action, next_obs, next_achieved;
   VecR reward, terminated, success;
+  std::vector<std::uint8_t> pixels;  // dims().pixels bytes per step: the observation's frame
 
  private:
   void grow(int steps);
@@ -69,6 +71,10 @@ class ReplayBuffer {
 
   MatR obs, achieved, desired, action, next_obs, next_achieved;
   VecR reward, terminated, success;
+  std::vector<std::uint8_t> pixels;  // dims().pixels bytes per slot
+  const std::uint8_t* pixelsAt(int slot) const {
+    return pixels.data() + static_cast<std::size_t>(slot) * dims_.pixels;
+  }
 
  private:
   void invalidateEpisodeAt(int i);

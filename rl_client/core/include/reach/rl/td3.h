@@ -26,7 +26,7 @@ class Td3 final : public OffPolicyAgent {
 
  private:
   void computeTargets(const Batch& batch);
-  void updateActor(int batch_size);
+  void updateActor(const Batch& batch);
 
   nn::Mlp<Real> actor_, actor_target_;
   nn::Adam<Real> actor_opt_;
