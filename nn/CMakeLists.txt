@@ -4,6 +4,7 @@ add_library(reach_nn STATIC
   src/binary_io.cc
   src/conv2d.cc
   src/gemm_avx2.cc
+  src/keypoint_encoder.cc
   src/mlp.cc
   src/simd_dispatch.cc
   src/spatial_softargmax.cc)

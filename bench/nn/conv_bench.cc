@@ -13,6 +13,7 @@
 
 #include "reach/common/rng.h"
 #include "reach/nn/conv2d.h"
+#include "reach/nn/keypoint_encoder.h"
 #include "reach/nn/simd_dispatch.h"
 #include "reach/nn/spatial_softargmax.h"
 
@@ -156,6 +157,31 @@ void BM_SoftArgmax(benchmark::State& state) {
   }
   state.SetLabel("forward+backward 32 maps 60x60");
 }
+
+// The pixel actor's keypoint encoder (rl_client/experiments/pixels_sac_a3_dense.yaml): 40x40
+// frames, 3 -> 8 at stride 2, 8 -> 8, 8 -> 8 points, soft-argmax; forward and backward into its
+// parameters for one actor update's batch of 64 (FLOP: the convolutions' multiply-adds x 2,
+// backward counted as two forwards, an overcount for the first layer).
+void BM_PixelActorEncoder(benchmark::State& state) {
+  const int batch = 64, side = 40;
+  KeypointEncoder<float> enc({side, side, 8, 8, 8}, batch);
+  Rng rng(4);
+  enc.init(rng);
+  std::vector<std::uint8_t> frame(side * side * 3);
+  for (int b = 0; b < batch; ++b) {
+    for (auto& v : frame) v = static_cast<std::uint8_t>(rng.next() % 256);
+    enc.setInput(b, frame.data());
+  }
+  const MatF dfeat = MatF::Constant(enc.featureSize(), batch, 1e-3f);
+  for (auto _ : state) {
+    enc.zeroGrad();
+    enc.forward(batch);
+    enc.backward(batch, dfeat);
+    benchmark::ClobberMemory();
+  }
+  report(state, 3.0 * 2.0 * enc.macsPerFrame() * batch, "forward+backward batch 64, 40x40");
+}
+BENCHMARK(BM_PixelActorEncoder)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_EncoderTrain)
     ->ArgNames({"k", "batch"})

@@ -11,7 +11,7 @@ add_library(reach_agent_app STATIC
   src/evaluation.cc
   src/image_target_env.cc
   src/latent_model.cc
-  src/latent_observation_env.cc
+  src/camera_observation_env.cc
   src/target_extractors.cc
   src/experiment_config.cc
   src/pictures.cc

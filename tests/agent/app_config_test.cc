@@ -27,8 +27,9 @@ TEST(ExperimentConfig, EveryShippedExperimentParses) {
     EXPECT_GT(c.totalEpisodes(), 0);
     ++files;
   }
-  // default, 15 paper rows, the custom TD3, three DDPG thresholds and the latent agent.
-  EXPECT_EQ(files, 21);
+  // default, 15 paper rows, the custom TD3, three DDPG thresholds, the latent and the pixel
+  // agents.
+  EXPECT_EQ(files, 22);
 }
 
 TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {

@@ -3,6 +3,7 @@
 // and never the target's position, and a checkpoint evaluates with the run's encoder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -44,7 +45,9 @@ TEST(LatentConfig, RefusesWhatWouldShowTheAgentTheTarget) {
   const auto refused = [](const std::vector<std::string>& sets, const std::string& key) {
     try {
       parseExperimentConfig(kLatentYaml, sets);
-      ADD_FAILURE() << "accepted " << sets.front();
+      std::string all;
+      for (const auto& set : sets) all += " " + set;
+      ADD_FAILURE() << "accepted" << all;
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
@@ -57,7 +60,7 @@ TEST(LatentConfig, RefusesWhatWouldShowTheAgentTheTarget) {
   EXPECT_NO_THROW(parseExperimentConfig(
       kLatentYaml, {"her.strategy=future", "observation.critic_sees_target=true"}));
   refused({"hyperparameters.refine_iterations=3"}, "hyperparameters.refine_iterations");
-  refused({"observation.source=pixels"}, "observation.source");
+  refused({"observation.source=stereo"}, "observation.source");
   refused({"observation.frames=3"}, "observation.frames");
   EXPECT_FALSE(
       parseExperimentConfig(kLatentYaml, {"observation.source=truth"}).observation.latent());
@@ -102,6 +105,20 @@ TEST(LatentAgent, TrainsOnFramesAloneAndNeverSeesTheTarget) {
   }
   EXPECT_GT((obs.observation.bottomRows(8).col(0) - obs.observation.bottomRows(8).col(1)).norm(),
             1e-3);
+
+  // Pixels: the frame, downsampled 3x, with the arm's observation alone.
+  EnvRequest pix{"A2", "A2", 8, 1234};
+  pix.pixel_downsample = 3;
+  auto pixel_env = envs.makeEnv(c, pix);
+  ASSERT_EQ(pixel_env->spec().pixel_width, 40);
+  ASSERT_EQ(pixel_env->spec().obs_dim, 9);
+  rl::GoalObservationBatch pobs;
+  pobs.resize(pixel_env->spec(), 8);
+  pixel_env->reset(all, seeds, pobs);
+  ASSERT_EQ(pobs.pixels.size(), 8u * 40 * 40 * 3);
+  // Different targets, different frames.
+  EXPECT_FALSE(
+      std::equal(pobs.pixels.begin(), pobs.pixels.begin() + 4800, pobs.pixels.begin() + 4800));
 
   // The run keeps its encoder: asked again, it is not retrained.
   const auto written = fs::last_write_time(model);

@@ -40,8 +40,8 @@ TEST(PaperBlock, EveryShippedExperimentHasOne) {
     const ExperimentConfig c = loadExperimentConfig(e.path().string());
     ASSERT_TRUE(c.paper.has_value());
     EXPECT_FALSE(c.paper->note.empty());
-    if (c.name.rfind("ddpg", 0) == 0 || c.observation.latent()) {
-      // The paper describes the custom DDPG and its latent-space agent only in words.
+    if (c.name.rfind("ddpg", 0) == 0 || c.observation.fromCamera()) {
+      // The paper describes the custom DDPG and its latent and pixel agents only in words.
       EXPECT_FALSE(c.paper->avg_distance.has_value());
       EXPECT_TRUE(c.paper->success.empty());
     } else {
@@ -51,7 +51,7 @@ TEST(PaperBlock, EveryShippedExperimentHasOne) {
     }
     ++files;
   }
-  EXPECT_EQ(files, 21);
+  EXPECT_EQ(files, 22);
 }
 
 TEST(PaperBlock, HoldsTheFactsNumbers) {

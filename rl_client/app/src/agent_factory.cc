@@ -62,8 +62,14 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.her.goal_offset_in_obs = goal_offset_in_obs;
   // Several tries: an episode ends on success, so relabelled goals must recompute it.
   a.her.terminate_on_success = c.max_tries > 1;
-  a.actor_goal_input = !c.observation.latent();
-  a.critic_goal_input = !c.observation.latent() || c.observation.critic_sees_target;
+  a.actor_goal_input = !c.observation.fromCamera();
+  a.critic_goal_input = !c.observation.fromCamera() || c.observation.critic_sees_target;
+  if (c.observation.pixels()) {
+    if (spec.pixel_bytes == 0) throw std::invalid_argument("observation.source pixels: no frames");
+    a.pixel_bytes = spec.pixel_bytes;
+    a.pixel_encoder = {spec.pixel_width, spec.pixel_height, c.observation.channels[0],
+                       c.observation.channels[1], c.observation.points};
+  }
   a.reward = makeReward(c, threshold);
   a.seed = c.seed;
   return a;

@@ -43,14 +43,15 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   const int episodes = o.episodes.value_or(c.evaluation.episodes);
   const std::uint64_t seed = o.seed.value_or(c.evaluation.seed);
   const bool from_image = o.target_from != "truth";
-  if (c.observation.latent() && from_image) {
-    throw std::invalid_argument("--target-from: a latent agent sees no target position to replace");
+  if (c.observation.fromCamera() && from_image) {
+    throw std::invalid_argument(
+        "--target-from: an agent that sees the camera has no target position to replace");
   }
   if (c.observation.latent() && o.latent_model.empty()) {
     throw std::invalid_argument("a latent agent needs its autoencoder model");
   }
   EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed, from_image};
-  if (c.observation.latent()) r.latent_model = o.latent_model;
+  requestCameraObservation(c, o.latent_model, r);
   TargetedEnv env = envs.makeTargetedEnv(c, r);
   std::vector<EpisodeOutcome> outcomes;
   EvalReport rep;
@@ -126,7 +127,7 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
     o.latent_model = latentModelOf(run_dir.string());
   }
   EnvRequest r{space, space, 1, c.evaluation.seed};
-  r.latent_model = c.observation.latent() ? o.latent_model : "";
+  requestCameraObservation(c, o.latent_model, r);
   auto probe = envs.makeEnv(c, r);
   auto agent = makeAgent(c, probe->spec(), envs.goalOffsetInObs(), c.curriculum.start);
   probe.reset();

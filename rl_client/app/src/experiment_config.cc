@@ -165,8 +165,9 @@ void parseHer(Section s, HerSettings& her) {
 
 void parseObservation(Section s, ObservationSettings& o) {
   s.get<std::string>(
-      "source", o.source, [](const std::string& v) { return v == "truth" || v == "latent"; },
-      "truth or latent");
+      "source", o.source,
+      [](const std::string& v) { return v == "truth" || v == "latent" || v == "pixels"; },
+      "truth, latent or pixels");
   s.get("critic_sees_target", o.critic_sees_target);
   s.get<int>(
       "frames", o.frames, [](const int& v) { return v >= 16 && v <= 100000; }, "in 16..100000");
@@ -177,22 +178,37 @@ void parseObservation(Section s, ObservationSettings& o) {
   s.get<double>(
       "foreground_weight", o.foreground_weight, [](const double& v) { return v >= 0 && v <= 1e4; },
       "in [0, 10000]");
+  s.get<int>(
+      "pixel_downsample", o.pixel_downsample, [](const int& v) { return v >= 1 && v <= 16; },
+      "in 1..16");
+  s.get("channels", o.channels);
+  s.require("channels",
+            o.channels.size() == 2 && o.channels[0] >= 1 && o.channels[1] >= 1 &&
+                o.channels[0] <= 256 && o.channels[1] <= 256,
+            "two channel counts in 1..256");
   s.rejectUnknown();
 }
 
 // A latent agent's actor never sees the target's position, so refinement (which aims at it)
 // and cloning are out; HER relabels a goal that only critics that see the target can use.
 void checkLatent(const ExperimentConfig& c) {
-  if (!c.observation.latent()) return;
+  if (c.observation.pixels()) {
+    if (c.algorithm != Algorithm::kSac)
+      fail("algorithm", "must be sac with observation.source pixels");
+    if (c.hp.policy_average > 0) {
+      fail("hyperparameters.policy_average", "must be 0 with observation.source pixels");
+    }
+  }
+  if (!c.observation.fromCamera()) return;
   const bool goal_relabelling = c.her.strategy != "none" && c.her.strategy != "neighbour";
   if (goal_relabelling && c.her.k > 0 && !c.observation.critic_sees_target) {
     fail("her.strategy",
-         "must be none or neighbour with observation.source latent (unless critic_sees_target)");
+         "must be none or neighbour when the actor sees the camera (unless critic_sees_target)");
   }
   if (c.hp.bc_weight > 0)
-    fail("hyperparameters.bc_weight", "must be 0 with observation.source latent");
+    fail("hyperparameters.bc_weight", "must be 0 when the actor sees the camera");
   if (c.hp.refine_iterations > 0) {
-    fail("hyperparameters.refine_iterations", "must be 0 with observation.source latent");
+    fail("hyperparameters.refine_iterations", "must be 0 when the actor sees the camera");
   }
 }
 

@@ -4,8 +4,8 @@
 
 #include "reach/agent/action_space_adapter.h"
 #include "reach/agent/agent_factory.h"
+#include "reach/agent/camera_observation_env.h"
 #include "reach/agent/grpc_vec_env.h"
-#include "reach/agent/latent_observation_env.h"
 #include "reach/common/observation_layout.h"
 
 namespace reach::agent {
@@ -29,7 +29,7 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   // Training: a finished one-step episode's step also starts the next (one round trip per
   // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
   g.fold_resets = fold_resets;
-  g.frames = r.frames || !r.latent_model.empty();
+  g.frames = r.frames || !r.latent_model.empty() || r.pixel_downsample > 0;
   // Lost servers, reconnects, fail-overs and dropped episodes: the user must see them.
   g.log = [](const std::string& message) {
     std::fprintf(stderr, "reach-agent: %s\n", message.c_str());
@@ -38,7 +38,7 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
 }
 
 // The agent's view of a GrpcVecEnv: its actions in the agent's space, its observation the
-// latent of the frames when asked for.
+// latent of the frames or the frames themselves when asked for.
 std::unique_ptr<rl::VecGoalEnv> adapt(std::unique_ptr<GrpcVecEnv> env, const EnvRequest& r) {
   GrpcVecEnv* raw = env.get();
   std::unique_ptr<rl::VecGoalEnv> out = std::move(env);
@@ -46,12 +46,21 @@ std::unique_ptr<rl::VecGoalEnv> adapt(std::unique_ptr<GrpcVecEnv> env, const Env
     out = std::make_unique<ActionSpaceAdapter>(std::move(out), *findActionSpace(r.agent_space),
                                                *findActionSpace(r.stage_space));
   }
-  if (r.latent_model.empty()) return out;
-  auto encoder = std::make_shared<vision::FeaturePointAutoencoder>(
-      vision::loadAutoencoderModel(r.latent_model, r.num_envs));
-  return std::make_unique<LatentObservationEnv>(
+  if (r.latent_model.empty() && r.pixel_downsample <= 0) return out;
+  CameraObservation what;
+  if (!r.latent_model.empty()) {
+    what.encoder = std::make_shared<vision::FeaturePointAutoencoder>(
+        vision::loadAutoencoderModel(r.latent_model, r.num_envs));
+  }
+  if (r.pixel_downsample > 0) {
+    const vision::Frame f = raw->backgroundFrame();  // the camera's size, before any episode
+    what.pixel_downsample = r.pixel_downsample;
+    what.frame_width = f.view.width;
+    what.frame_height = f.view.height;
+  }
+  return std::make_unique<CameraObservationEnv>(
       std::move(out), [raw](int i) -> const vision::Frame& { return raw->frame(i); },
-      std::move(encoder));
+      std::move(what));
 }
 
 }  // namespace

@@ -81,7 +81,7 @@ StageEnvs makeStageEnvs(const ExperimentConfig& c, int stage, EnvProvider& envs,
   StageEnvs e;
   EnvRequest r{c.stages[stage].action_space, agentSpaceForStage(c, stage), c.num_envs,
                Rng::derived(c.seed, kTrainEnvStream + 100 * stage).next()};
-  r.latent_model = latent_model;
+  requestCameraObservation(c, latent_model, r);
   e.train = envs.makeEnv(c, r);
   if (c.curriculum.type == CurriculumType::kEvaluation) {
     r.num_envs = std::min(c.num_envs, c.curriculum.episodes);

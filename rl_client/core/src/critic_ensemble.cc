@@ -41,14 +41,16 @@ ConstMatRef<Real> CriticEnsemble::minTarget(const ConstMatRef<Real>& next_state)
 }
 
 void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action,
-                         const VecR& y, int b) {
+                         const VecR& y, int b, MatR* d_state) {
   const Real scale = Real(2) / static_cast<Real>(b);
+  if (d_state) d_state->leftCols(b).setZero();
   for (int i = 0; i < size(); ++i) {
     nn::Mlp<Real>& q = critics_[i];
     evaluate(q, state, action);
     q.gradOutput(b) = scale * (q.output(b) - y.head(b).transpose());
     q.zeroGrad();
-    q.backward(b, true, false);
+    q.backward(b, true, d_state != nullptr);
+    if (d_state) d_state->leftCols(b) += q.inputGrad(b).topRows(state_dim_);
     opts_[i].step();
   }
 }

@@ -55,7 +55,8 @@ void EpisodeBuffer::append(const ConstMatRef<Real>& o, const ConstMatRef<Real>& 
   reward(t) = r;
   terminated(t) = term ? 1 : 0;
   success(t) = succ ? 1 : 0;
-  if (frame) std::copy(frame, frame + dims_.pixels, pixels.data() + std::size_t{1} * t * dims_.pixels);
+  if (frame)
+    std::copy(frame, frame + dims_.pixels, pixels.data() + std::size_t{1} * t * dims_.pixels);
 }
 
 ReplayBuffer::ReplayBuffer(TransitionDims dims, int capacity) : dims_(dims), capacity_(capacity) {

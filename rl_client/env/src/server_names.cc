@@ -102,4 +102,10 @@ std::string dnsEntry(const DnsName& name) {
          withPort(name.host, name.host.find(':') != std::string::npos, name.port);
 }
 
+std::string joinedAddresses(const std::vector<std::string>& addresses) {
+  std::string out;
+  for (const auto& a : addresses) out += (out.empty() ? "" : " ") + a;
+  return out.empty() ? "none" : out;
+}
+
 }  // namespace reach::agent

@@ -15,9 +15,8 @@
 #include <vector>
 
 #include "reach/nn/binary_io.h"
-#include "reach/nn/conv2d.h"
+#include "reach/nn/keypoint_encoder.h"
 #include "reach/nn/mlp.h"
-#include "reach/nn/spatial_softargmax.h"
 
 namespace reach::vision {
 
@@ -51,11 +50,11 @@ class BasicFeaturePointAutoencoder {
   void encode(int batch);
   void forward(int batch);
   // After encode or forward: latentSize() x batch.
-  auto latent(int batch) const { return features_.leftCols(batch); }
+  auto latent(int batch) const { return encoder_.features(batch); }
   // After forward: reconSize() x batch, in the input's units (pixel / 255 - 0.5).
   auto reconstruction(int batch) const { return decoder_.output(batch); }
   // Point k of sample b in frame pixels.
-  Eigen::Vector2d point(int b, int k) const;
+  Eigen::Vector2d point(int b, int k) const { return encoder_.point(b, k); }
 
   // Backpropagates d(loss)/d(reconstruction) (reconSize() x batch) through decoder and
   // encoder; gradients accumulate until zeroGrad().
@@ -76,11 +75,8 @@ class BasicFeaturePointAutoencoder {
  private:
   AutoencoderConfig config_;
   int max_batch_;
-  nn::Conv2d<T> conv1_, conv2_, conv3_;
-  nn::SpatialSoftArgmax<T> softargmax_;
+  nn::KeypointEncoder<T> encoder_;
   nn::Mlp<T> decoder_;
-  Matrix x0_, a1_, a2_, heat_, coords_, features_;
-  Matrix d_heat_, d_a2_, d_a1_, d_coords_;
 };
 
 // The reconstruction target of a frame: block means of its pixels, pixel / 255 - 0.5, the

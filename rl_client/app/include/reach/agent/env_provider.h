@@ -20,8 +20,11 @@ struct EnvRequest {
   std::uint64_t seed = 0;
   bool frames = false;  // every episode begins with a top-view frame (TargetedEnv::frame)
   // Set: the env observes the latent of this autoencoder model file instead of the target
-  // (latent_observation_env.h; frames are then taken whatever `frames` says).
+  // (camera_observation_env.h; frames are then taken whatever `frames` says).
   std::string latent_model = {};
+  // > 0: each observation carries its episode's first frame, downsampled by this factor
+  // (observation.source pixels).
+  int pixel_downsample = 0;
 };
 
 struct TargetedEnv {
@@ -34,6 +37,14 @@ struct TargetedEnv {
   std::function<vision::Frame()> background;
   std::optional<vision::CylinderGeometry> geometry;
 };
+
+// The camera observation the experiment's agent needs (observation.source) on r: the run's
+// autoencoder model for latent agents, the downsampling for pixel actors.
+inline void requestCameraObservation(const ExperimentConfig& c, const std::string& latent_model,
+                                     EnvRequest& r) {
+  r.latent_model = c.observation.latent() ? latent_model : "";
+  r.pixel_downsample = c.observation.pixels() ? c.observation.pixel_downsample : 0;
+}
 
 class EnvProvider {
  public:

@@ -84,15 +84,25 @@ struct CurriculumSettings {
 // then sees [end effector, joints, latent] and never the target's position. Its critics see
 // the same, or (critic_sees_target, an asymmetric actor-critic) the target's position too,
 // in training only: evaluation runs the actor alone.
+// pixels: the actor sees [end effector, joints] and the frame itself (downsampled by
+// pixel_downsample), through a keypoint encoder trained end to end with it
+// (nn/keypoint_encoder.h: channels, points); its critics see the target (critic_sees_target
+// must be set: a critic that reads frames is not built).
 struct ObservationSettings {
-  std::string source = "truth";  // truth | latent
+  std::string source = "truth";  // truth | latent | pixels
   bool critic_sees_target = false;
   // The autoencoder (latent only): frames recorded from the server, its training.
   int frames = 3000;
   int epochs = 20;
-  int points = 8;
+  int points = 8;  // feature points of the autoencoder or the pixel actor's encoder
   double foreground_weight = 50.0;
+  // The pixel actor (pixels only).
+  int pixel_downsample = 3;
+  std::vector<int> channels = {8, 8};
   bool latent() const { return source == "latent"; }
+  bool pixels() const { return source == "pixels"; }
+  // Whether the actor sees the camera instead of the target's position.
+  bool fromCamera() const { return latent() || pixels(); }
 };
 
 struct EvaluationSettings {

@@ -37,7 +37,10 @@ class CriticEnsemble {
   ConstMatRef<Real> minTarget(const ConstMatRef<Real>& next_state);
 
   // One Adam step per critic on its mean squared TD error (Q_i(s, a) - y)^2 over b samples.
-  void fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action, const VecR& y, int b);
+  // d_state, when given (state_dim x b): d(sum of the critics' losses)/d(state), for an
+  // encoder that makes part of the state.
+  void fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action, const VecR& y, int b,
+           MatR* d_state = nullptr);
 
   // d(-mean_j Q_1(s_j, a_j)) / da (action_dim x b), for TD3's deterministic policy gradient.
   // The critics' parameter gradients are left alone.

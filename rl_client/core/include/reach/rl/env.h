@@ -19,7 +19,9 @@ struct EnvSpec {
   int goal_dim = 0;
   int action_dim = 0;
   int max_episode_steps = 1;  // truncation limit
-  int pixel_bytes = 0;        // a camera frame with each observation (0: none)
+  // A camera frame with each observation (RGB8, row-major): its size, 0 x 0 for none.
+  int pixel_width = 0, pixel_height = 0;
+  int pixel_bytes = 0;  // pixel_width * pixel_height * 3
 };
 
 struct GoalObservation {
@@ -71,6 +73,16 @@ struct StepBatch {
   // real, the trainer must discard the episode and reset the env.
   std::vector<std::uint8_t> dropped;
   void resize(const EnvSpec& spec, int n);
+  // Everything but the observation from another batch of the same size (a wrapper that
+  // rewrites only the observation).
+  void copyOutcomeFrom(const StepBatch& o) {
+    reward = o.reward;
+    distance = o.distance;
+    terminated = o.terminated;
+    truncated = o.truncated;
+    success = o.success;
+    dropped = o.dropped;
+  }
 };
 
 class VecGoalEnv {

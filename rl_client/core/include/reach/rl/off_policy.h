@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "reach/common/rng.h"
+#include "reach/nn/keypoint_encoder.h"
 #include "reach/nn/mlp.h"
 #include "reach/rl/env.h"
 #include "reach/rl/her.h"
@@ -33,8 +34,12 @@ struct OffPolicyConfig {
   bool actor_goal_input = true;
   bool critic_goal_input = true;
   // Bytes of the camera frame that comes with each observation (EnvSpec.pixel_bytes); kept in
-  // the replay for an actor that reads it (Sac with pixels, rl/pixel_encoder.h).
+  // the replay for an actor that reads it. SAC's actor then sees [observation; the keypoints
+  // of the frame] through this encoder (nn/keypoint_encoder.h), trained end to end by the
+  // actor's loss; one-step episodes only (no frame of the next state is kept), no averaged
+  // actor (it would lag the live encoder).
   int pixel_bytes = 0;
+  nn::KeypointEncoderConfig pixel_encoder;
   std::vector<int> hidden = {256, 256};
   int batch_size = 256;
   int buffer_size = 1'000'000;
@@ -207,8 +212,8 @@ class OffPolicyAgent {
   // The frames of the columns policy() is given (act(); nullptr without frames).
   const std::uint8_t* act_pixels_ = nullptr;
   std::vector<int> actor_columns_;  // the batch columns actorSamples() kept
-  MatR actor_state_;            // actorSamples()' gathered states, when gathered
-  bool actor_batch_ = false;    // whether the last actorSamples() gathered
+  MatR actor_state_;                // actorSamples()' gathered states, when gathered
+  bool actor_batch_ = false;        // whether the last actorSamples() gathered
   std::vector<int> nonterminal_;
   std::int64_t updates_ = 0;
 

@@ -41,5 +41,7 @@ std::vector<std::string> resolveName(const DnsName& name, const NameResolver& re
 
 // "dns:///HOST:PORT" (brackets around an IPv6 literal), for messages.
 std::string dnsEntry(const DnsName& name);
+// Addresses for a message: space-separated, "none" for none.
+std::string joinedAddresses(const std::vector<std::string>& addresses);
 
 }  // namespace reach::agent
