@@ -8,6 +8,7 @@
 
 #include "reach/rl/env.h"
 #include "reach/rl/sac.h"
+#include "reach/rl/td3.h"
 #include "reach/rl/toy_env.h"
 #include "temp_path.h"
 
@@ -169,6 +170,7 @@ TEST(PixelActor, CheckpointWithFramesResumesExactly) {
   bad = c;
   bad.pixel_encoder.width = 8;
   EXPECT_THROW(Sac{bad}, std::invalid_argument);  // frames of another size
+  EXPECT_THROW(Td3{c}, std::invalid_argument);    // its actor would ignore the frames
 }
 
 }  // namespace

@@ -14,6 +14,11 @@ Td3::Td3(const OffPolicyConfig& c)
                c.critic_lr),
       average_(actor_, c.policy_average),
       y_(VecR::Zero(c.batch_size)) {
+  // The pixel actor is SAC's (sac.cc): a TD3 actor would never look at the frames.
+  if (c.pixel_bytes > 0) {
+    throw std::invalid_argument(
+        "pixel_bytes: actors that read frames are implemented for SAC only");
+  }
   // The cloning term is SAC's (sac.cc): say so rather than ignore the setting.
   if (c.bc_weight > 0) {
     throw std::invalid_argument(
