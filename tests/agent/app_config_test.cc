@@ -27,9 +27,9 @@ TEST(ExperimentConfig, EveryShippedExperimentParses) {
     EXPECT_GT(c.totalEpisodes(), 0);
     ++files;
   }
-  // default, 15 paper rows, the custom TD3, three DDPG thresholds, the latent and the pixel
-  // agents.
-  EXPECT_EQ(files, 22);
+  // default, 15 paper rows, the custom TD3, three DDPG thresholds, the latent and the two
+  // pixel agents.
+  EXPECT_EQ(files, 23);
 }
 
 TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {

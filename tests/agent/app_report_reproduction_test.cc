@@ -51,7 +51,7 @@ TEST(PaperBlock, EveryShippedExperimentHasOne) {
     }
     ++files;
   }
-  EXPECT_EQ(files, 22);
+  EXPECT_EQ(files, 23);
 }
 
 TEST(PaperBlock, HoldsTheFactsNumbers) {
