@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "model_file.h"
+#include "reach/vision/frame.h"
 
 namespace reach::vision {
 namespace {
@@ -19,8 +20,9 @@ void checkConfig(const AutoencoderConfig& c) {
   if (c.downsample < 1 || c.width % c.downsample || c.height % c.downsample) {
     throw std::invalid_argument("autoencoder: the downsampling factor must divide the frame");
   }
-  for (int v : {c.channels1, c.channels2, c.points, c.decoder_hidden}) {
-    if (v < 1 || v > 1024) throw std::invalid_argument("autoencoder: a layer size out of range");
+  // The convolutions' and points' sizes are the keypoint encoder's to check.
+  if (c.decoder_hidden < 1 || c.decoder_hidden > 1024) {
+    throw std::invalid_argument("autoencoder: decoder size out of range");
   }
 }
 
@@ -28,19 +30,10 @@ void checkConfig(const AutoencoderConfig& c) {
 
 template <typename T>
 void downsampleFrame(const AutoencoderConfig& c, const std::uint8_t* rgb, T* out) {
-  const int d = c.downsample, w = c.width / d, h = c.height / d;
+  const int d = c.downsample;
   const T scale = T(1) / (T(255) * d * d);
-  for (int i = 0; i < h; ++i) {
-    for (int j = 0; j < w; ++j) {
-      for (int ch = 0; ch < 3; ++ch) {
-        int sum = 0;
-        for (int y = i * d; y < (i + 1) * d; ++y) {
-          for (int x = j * d; x < (j + 1) * d; ++x) sum += rgb[(y * c.width + x) * 3 + ch];
-        }
-        out[(i * w + j) * 3 + ch] = static_cast<T>(sum) * scale - T(0.5);
-      }
-    }
-  }
+  forEachBlockSum(rgb, c.width, c.height, d,
+                  [&](int i, int sum) { out[i] = static_cast<T>(sum) * scale - T(0.5); });
 }
 
 template <typename T>

@@ -67,18 +67,10 @@ void CameraObservationEnv::downsample(const vision::Frame& f, std::uint8_t* out)
     throw std::runtime_error("camera frames of " + sizeOf(f.view.width, f.view.height) +
                              ", expected " + sizeOf(what_.frame_width, what_.frame_height));
   }
-  const int d = what_.pixel_downsample, w = f.view.width / d, h = f.view.height / d;
-  for (int i = 0; i < h; ++i) {
-    for (int j = 0; j < w; ++j) {
-      for (int ch = 0; ch < 3; ++ch) {
-        int sum = 0;
-        for (int y = i * d; y < (i + 1) * d; ++y) {
-          for (int x = j * d; x < (j + 1) * d; ++x) sum += f.rgb[(y * f.view.width + x) * 3 + ch];
-        }
-        out[(i * w + j) * 3 + ch] = static_cast<std::uint8_t>((sum + d * d / 2) / (d * d));
-      }
-    }
-  }
+  const int d = what_.pixel_downsample, area = d * d;
+  vision::forEachBlockSum(f.rgb.data(), f.view.width, f.view.height, d, [&](int i, int sum) {
+    out[i] = static_cast<std::uint8_t>((sum + area / 2) / area);
+  });
 }
 
 void CameraObservationEnv::encode(std::span<const std::uint8_t> mask) {

@@ -32,6 +32,25 @@ struct CameraView {
 // The camera of CameraParams (the scene's defaults), as the server computes it.
 CameraView viewOf(const CameraParams& params);
 
+// The image of factor x factor block sums of a width x height RGB8 image (row-major; factor
+// divides both): store(i, sum) for each of its (width/factor) * (height/factor) * 3 values,
+// i in the same RGB8 layout. One loop for every downsampled view of a frame.
+template <typename Store>
+void forEachBlockSum(const std::uint8_t* rgb, int width, int height, int factor, Store&& store) {
+  const int w = width / factor, h = height / factor;
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j < w; ++j) {
+      for (int ch = 0; ch < 3; ++ch) {
+        int sum = 0;
+        for (int y = i * factor; y < (i + 1) * factor; ++y) {
+          for (int x = j * factor; x < (j + 1) * factor; ++x) sum += rgb[(y * width + x) * 3 + ch];
+        }
+        store((i * w + j) * 3 + ch, sum);
+      }
+    }
+  }
+}
+
 // The target and where it rests (Spec.table).
 struct CylinderGeometry {
   double radius = 0.0275;
