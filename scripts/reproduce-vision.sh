@@ -3,7 +3,8 @@
 #   1. data sets from a local headless reach-server (reach-vision dataset): 3000-frame test
 #      sets (arm at its initial pose; at random poses; cylinders on their side; a physical
 #      cylinder the arm may topple) and a training pool, every one with its own seeds;
-#   2. the CNN extractor trained on 500, 2000 (the paper's size) and 8000 frames;
+#   2. the CNN extractor (locator and refiner) trained on 500, 2000 (the paper's size) and 8000
+#      frames;
 #   3. both extractors on every test set (reach-vision extract), into runs/vision/*.json;
 #   4. the agents of the paper's image rows (TD3 joints 1-3 + 5, dense, HER) and the default
 #      SAC agent, 3 seeds each (scripts/reproduce.sh trains them if missing), evaluated with
@@ -43,7 +44,8 @@ record train_initial --frames 4800 --seed 101
 record train_random --frames 2000 --arm random --seed 102
 record train_on_side --frames 1200 --on-side 1 --seed 103
 
-# The same number of frame passes for each size (80,000): 160, 40 and 10 epochs.
+# The same number of frame passes for each size (80,000 for the locator, three times that for
+# the refiner): 160, 40 and 10 epochs.
 train() {  # frames, epochs
   local n="$1" epochs="$2"
   local model="$out/cnn_$n.bin"
@@ -53,7 +55,7 @@ train() {  # frames, epochs
   local t0=$SECONDS
   "$vision" train-cnn --data "$out/train_initial" "$out/train_random" "$out/train_on_side" \
     --limit "$a" "$b" "$c" --epochs "$epochs" --out "$model" >"$out/cnn_$n.log" 2>&1
-  echo "train-cnn on $n frames: $((SECONDS - t0)) s; $(tail -n 2 "$out/cnn_$n.log" | head -n 1)"
+  echo "train-cnn on $n frames: $((SECONDS - t0)) s; $(grep '^epoch' "$out/cnn_$n.log" | tail -n 1)"
 }
 train 500 160
 train 2000 40

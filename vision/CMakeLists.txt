@@ -13,6 +13,7 @@ add_library(reach_vision STATIC
   src/feature_point_autoencoder.cc
   src/frame.cc
   src/model_file.cc
+  src/occlusion_augmenter.cc
   src/pictures.cc)
 target_include_directories(reach_vision PUBLIC include)
 target_link_libraries(reach_vision

@@ -6,11 +6,13 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "frame_recorder.h"
 #include "reach/common/child_process.h"
 #include "reach/vision/classical_extractor.h"
 #include "reach/vision/cnn_extractor.h"
+#include "reach/vision/cnn_training.h"
 #include "reach/vision/dataset.h"
 #include "reach/vision/feature_point_autoencoder.h"
 
@@ -64,14 +66,26 @@ void BM_ClassicalExtraction(benchmark::State& state) {
 }
 BENCHMARK(BM_ClassicalExtraction)->Unit(benchmark::kMicrosecond);
 
-// The extractor's network as reach-vision train-cnn makes it (weights do not change the cost).
+// The CNN extractor as reach-vision train-cnn makes it (defaultCascade(): the locator, then
+// the refiner on a crop), or with range(0) == 0 the locator alone at the locator's default
+// network. Weights do not change the cost.
 void BM_CnnInference(benchmark::State& state) {
   Fixture& f = fixture();
-  CnnLocator net(CnnConfig{}, 1);
+  const bool cascade = state.range(0) != 0;
+  const CnnCascadeOptions options = defaultCascade();
   reach::Rng rng(1);
-  net.init(rng);
-  const double macs = net.macsPerFrame();
-  CnnExtractor ex(std::move(net), f.data->info().geometry);
+  CnnLocator locator(cascade ? options.locator.network : CnnConfig{}, 1);
+  locator.init(rng);
+  double macs = locator.macsPerFrame();
+  std::optional<CnnLocator> refiner;
+  if (cascade) {
+    CnnConfig c = options.refiner.network;
+    c.width = c.height = options.refiner.crop;
+    refiner.emplace(c, 1);
+    refiner->init(rng);
+    macs += refiner->macsPerFrame();
+  }
+  CnnExtractor ex(CnnModel(std::move(locator), std::move(refiner)), f.data->info().geometry);
   std::size_t i = 0;
   for (auto _ : state) {
     const Extraction e = ex.extract(f.frames[i++ % f.frames.size()]);
@@ -80,7 +94,7 @@ void BM_CnnInference(benchmark::State& state) {
   state.counters["FLOP/s"] = benchmark::Counter(
       2.0 * macs * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_CnnInference)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CnnInference)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 // One training step's network work of the autoencoder that latent agents use, on a batch
 // of 64 frames: encoder and decoder forward, then backward into every parameter. FLOP: 2 per

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -28,7 +29,8 @@ fs::path scratch(const std::string& name) {
 CnnConfig tiny() {
   CnnConfig c;
   c.width = c.height = 16;
-  c.channels1 = c.channels2 = c.channels3 = 3;
+  c.channels = {3, 3, 3};
+  c.head_kernel = 3;  // the heads. padding too
   return c;
 }
 
@@ -90,7 +92,7 @@ TEST(CnnModelFile, RoundTripAndFilesThatLie) {
   net.init(rng);
   const std::string path = (dir / "m.bin").string();
   saveCnnModel(path, net);
-  CnnLocator back = loadCnnModel(path);
+  CnnLocator back = std::move(loadCnnModel(path).locator);
   std::vector<std::uint8_t> frame(16 * 16 * 3, 77);
   net.setInput(0, frame.data());
   back.setInput(0, frame.data());
@@ -98,6 +100,23 @@ TEST(CnnModelFile, RoundTripAndFilesThatLie) {
   back.forward(1);
   EXPECT_EQ(net.pixel(0), back.pixel(0));
   EXPECT_EQ(net.z(0), back.z(0));
+  EXPECT_FALSE(loadCnnModel(path).refiner.has_value());
+  // With a refiner (here on 8x8 crops at stride 1): both networks come back.
+  CnnConfig rc = tiny();
+  rc.width = rc.height = 8;
+  rc.strides = {1, 1, 1};
+  CnnLocator refiner(rc, 1);
+  refiner.init(rng);
+  saveCnnModel(path, CnnModel(net, refiner));
+  CnnModel both = loadCnnModel(path);
+  ASSERT_TRUE(both.refiner.has_value());
+  EXPECT_EQ(both.refiner->config().strides, rc.strides);
+  refiner.setInput(0, frame.data());
+  both.refiner->setInput(0, frame.data());
+  refiner.forward(1);
+  both.refiner->forward(1);
+  EXPECT_EQ(refiner.pixel(0), both.refiner->pixel(0));
+  EXPECT_EQ(refiner.visible(0), both.refiner->visible(0));
 
   test::expectFilesThatLieRefused(path, "m.bin", "CNN model",
                                   [](const std::string& p) { loadCnnModel(p); });
@@ -105,7 +124,7 @@ TEST(CnnModelFile, RoundTripAndFilesThatLie) {
   EXPECT_THROW(loadCnnModel((dir / "missing.bin").string()), std::runtime_error);
 }
 
-TEST(CnnOnServerFrames, LearnsToFindTheCylinderInTenShortEpochs) {
+TEST(CnnOnServerFrames, LearnsToFindTheCylinderAndRefinesIt) {
   const fs::path root = scratch("learn");
   testing::ServerProcess server;
   RecordOptions o;
@@ -125,14 +144,35 @@ TEST(CnnOnServerFrames, LearnsToFindTheCylinderInTenShortEpochs) {
   CnnTrainOptions opt;
   opt.epochs = 10;
   std::vector<EpochLog> logs;
-  CnnExtractor extractor(trainCnn(set, opt, [&](const EpochLog& l) { logs.push_back(l); }),
-                         Dataset::open((root / "train").string()).info().geometry);
+  CnnLocator locator = trainCnn(set, opt, [&](const EpochLog& l) { logs.push_back(l); });
   ASSERT_EQ(logs.size(), 10u);
   EXPECT_LT(logs.back().pixel_error, 0.25 * logs.front().pixel_error);
   const Dataset test = Dataset::open((root / "test").string());
+  const CylinderGeometry geometry = test.info().geometry;
+  const ExtractionReport alone = [&] {
+    CnnExtractor e(locator, geometry);
+    return evaluateExtractor(e, test);
+  }();
+  EXPECT_GE(alone.found, alone.frames * 95 / 100);
+  EXPECT_LT(alone.xy.mean, 0.008) << "after ten short epochs on 400 frames (0.0057 when written)";
+  // A refiner on crops around the cylinder, with arms drawn over some: the cascade is closer.
+  CnnTrainOptions ro = opt;
+  ro.crop = 32;
+  ro.network.channels = {8, 16, 16};
+  ro.network.strides = {1, 2, 1};
+  ro.network.head_kernel = 3;
+  ro.occlusion = 0.3;
+  CnnModel model(locator, trainCnn(set, ro));
+  ASSERT_EQ(model.refiner->config().width, 32);
+  const fs::path file = root / "cascade.bin";
+  saveCnnModel(file.string(), model);
+  CnnExtractor extractor(loadCnnModel(file.string()), geometry);
   const ExtractionReport r = evaluateExtractor(extractor, test);
+  std::printf("mean error: locator %.2f mm, with the refiner %.2f mm\n", 1e3 * alone.xy.mean,
+              1e3 * r.xy.mean);
   EXPECT_GE(r.found, r.frames * 95 / 100);
-  EXPECT_LT(r.xy.mean, 0.004) << "after ten short epochs on 400 frames (0.0032 when written)";
+  EXPECT_LT(r.xy.mean, 0.75 * alone.xy.mean)
+      << "alone " << alone.xy.mean << ", cascade " << r.xy.mean;
   // A frame without the target is declined.
   const Extraction none = extractor.extract(test.loadFrame(test.backgroundFiles().front()));
   EXPECT_FALSE(none.found()) << statusName(none.status);

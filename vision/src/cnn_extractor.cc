@@ -9,65 +9,94 @@
 namespace reach::vision {
 namespace {
 
-constexpr ModelFormat kFormat{"CNN model", "reach-cnn-extractor", 1};
+constexpr ModelFormat kFormat{"CNN model", "reach-cnn-extractor", 2};
 
 }  // namespace
 
-void saveCnnModel(const std::string& path, const CnnLocator& model) {
+void saveCnnModel(const std::string& path, const CnnModel& model) {
   saveModelFile(path, kFormat, [&](nn::BinaryWriter& w) {
-    const CnnConfig& c = model.config();
-    for (int v : {c.width, c.height, c.channels1, c.channels2, c.channels3}) {
-      w.pod(static_cast<std::int32_t>(v));
+    w.pod(static_cast<std::int32_t>(model.refiner ? 2 : 1));
+    writeCnnConfig(w, model.locator.config());
+    model.locator.save(w);
+    if (model.refiner) {
+      writeCnnConfig(w, model.refiner->config());
+      model.refiner->save(w);
     }
-    model.save(w);
   });
 }
 
-CnnLocator loadCnnModel(const std::string& path, int max_batch) {
-  std::optional<CnnLocator> model;
+CnnModel loadCnnModel(const std::string& path) {
+  std::optional<CnnModel> model;
   loadModelFile(path, kFormat, [&](nn::BinaryReader& r) {
-    CnnConfig c;
-    c.width = r.pod<std::int32_t>();
-    c.height = r.pod<std::int32_t>();
-    c.channels1 = r.pod<std::int32_t>();
-    c.channels2 = r.pod<std::int32_t>();
-    c.channels3 = r.pod<std::int32_t>();
-    for (int v : {c.width, c.height}) {
-      if (v < 8 || v > 4096) throw std::runtime_error("frame size out of range");
+    const auto networks = r.pod<std::int32_t>();
+    if (networks != 1 && networks != 2) throw std::runtime_error("network count not 1 or 2");
+    CnnLocator locator(readCnnConfig(r), 1);
+    locator.load(r);
+    std::optional<CnnLocator> refiner;
+    if (networks == 2) {
+      refiner.emplace(readCnnConfig(r), 1);
+      refiner->load(r);
+      const CnnConfig& c = refiner->config();
+      if (c.width > locator.config().width || c.height > locator.config().height) {
+        throw std::runtime_error("the refiner's crop is larger than the frame");
+      }
     }
-    for (int v : {c.channels1, c.channels2, c.channels3}) {
-      if (v < 1 || v > 1024) throw std::runtime_error("channel count out of range");
-    }
-    model.emplace(c, max_batch);
-    model->load(r);
+    model.emplace(std::move(locator), std::move(refiner));
   });
   return std::move(*model);
 }
 
-CnnExtractor::CnnExtractor(CnnLocator model, CylinderGeometry geometry, CnnExtractorConfig config)
-    : model_(std::move(model)), geometry_(geometry), config_(config) {}
+CnnExtractor::CnnExtractor(CnnModel model, CylinderGeometry geometry, CnnExtractorConfig config)
+    : model_(std::move(model)), geometry_(geometry), config_(config) {
+  if (model_.refiner) {
+    const CnnConfig& c = model_.refiner->config();
+    crop_.resize(static_cast<std::size_t>(c.width) * c.height * 3);
+  }
+}
+
+Eigen::Vector2i CnnExtractor::refine(const Frame& frame, const Eigen::Vector2d& pixel) {
+  const CnnConfig& c = model_.refiner->config();
+  const int w = frame.view.width, h = frame.view.height;
+  const Eigen::Vector2i origin(
+      std::clamp(static_cast<int>(std::floor(pixel.x())) - c.width / 2, 0, w - c.width),
+      std::clamp(static_cast<int>(std::floor(pixel.y())) - c.height / 2, 0, h - c.height));
+  for (int r = 0; r < c.height; ++r) {
+    std::copy_n(frame.rgb.data() + 3 * ((origin.y() + r) * w + origin.x()), 3 * c.width,
+                crop_.data() + 3 * r * c.width);
+  }
+  model_.refiner->setInput(0, crop_.data());
+  model_.refiner->forward(1);
+  return origin;
+}
 
 Extraction CnnExtractor::extract(const Frame& frame) {
   frame.validate();
-  const CnnConfig& c = model_.config();
+  const CnnConfig& c = model_.locator.config();
   if (frame.view.width != c.width || frame.view.height != c.height) {
     throw std::invalid_argument("frame of " + std::to_string(frame.view.width) + "x" +
                                 std::to_string(frame.view.height) +
                                 " pixels; the CNN was trained on " + std::to_string(c.width) + "x" +
                                 std::to_string(c.height));
   }
-  model_.setInput(0, frame.rgb.data());
-  model_.forward(1);
+  CnnLocator* net = &model_.locator;
+  net->setInput(0, frame.rgb.data());
+  net->forward(1);
   Extraction out;
-  out.pixel = model_.pixel(0);
-  out.visible_fraction = model_.visible(0);
+  out.pixel = net->pixel(0);
+  // With a refiner, it has the last word on everything, whether there is a cylinder too.
+  if (model_.refiner) {
+    net = &*model_.refiner;
+    const Eigen::Vector2i origin = refine(frame, out.pixel);
+    out.pixel = net->pixel(0) + origin.cast<double>();
+  }
+  out.visible_fraction = net->visible(0);
   const double upright = geometry_.uprightCentreZ(), lying = geometry_.lyingCentreZ();
-  out.lying = std::abs(model_.z(0) - lying) < std::abs(model_.z(0) - upright);
+  out.lying = std::abs(net->z(0) - lying) < std::abs(net->z(0) - upright);
   const double z = out.lying ? lying : upright;
   const auto p = frame.view.unproject(out.pixel, z);
   if (p) out.position = *p;
   out.pixels = 1;  // the CNN always points somewhere
-  const double spread = model_.spread(0);
+  const double spread = net->spread(0);
   // Pixels of spread as metres on the table, for the report.
   out.uncertainty =
       spread * (frame.view.world_from_camera.translation().z() - z) / frame.view.intrinsics.fy;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace reach::vision {
 namespace {
@@ -18,57 +19,76 @@ nn::Conv2dShape shape(int in, int out, int k, int stride, int pad, int h, int w)
   return s;
 }
 
-// The stride-2 map's cell (i, j) is centred on input pixel (2i, 2j): centre 2j + 0.5.
-nn::SoftArgmaxOptions gridOptions() {
+void check(const CnnConfig& c) {
+  if (c.width < 8 || c.height < 8) throw std::invalid_argument("CnnLocator: frames too small");
+  if (c.channels.empty() || c.channels.size() != c.strides.size() || c.channels.size() > 8) {
+    throw std::invalid_argument("CnnLocator: 1 to 8 convolutions, a stride for each");
+  }
+  for (std::size_t i = 0; i < c.channels.size(); ++i) {
+    if (c.channels[i] < 1 || c.channels[i] > 1024 || (c.strides[i] != 1 && c.strides[i] != 2)) {
+      throw std::invalid_argument("CnnLocator: convolution " + std::to_string(i + 1) +
+                                  ": channels 1..1024, stride 1 or 2");
+    }
+  }
+  if (c.head_kernel < 1 || c.head_kernel > 15 || c.head_kernel % 2 == 0) {
+    throw std::invalid_argument("CnnLocator: the heads' kernel must be odd, 1..15");
+  }
+}
+
+// A padded 3x3 convolution at stride 2 centres its cell j on input cell 2j, so cell j of a map
+// at total stride s sits on input pixel s j, whose centre is at s j + 0.5.
+nn::SoftArgmaxOptions gridOptions(int stride) {
   nn::SoftArgmaxOptions o;
-  o.grid = {0.5, 0.5, 2.0, 2.0};
+  o.grid = {0.5, 0.5, static_cast<double>(stride), static_cast<double>(stride)};
   o.learn_temperature = true;
   return o;
 }
 
 }  // namespace
 
+int CnnConfig::mapStride() const {
+  int s = 1;
+  for (int v : strides) s *= v;
+  return s;
+}
+
 template <typename T>
 BasicCnnLocator<T>::BasicCnnLocator(const CnnConfig& c, int max_batch)
-    : config_(c),
-      max_batch_(max_batch),
-      conv1_(shape(3, c.channels1, 3, 2, 1, c.height, c.width)),
-      conv2_(shape(c.channels1, c.channels2, 3, 1, 1, conv1_.shape().outHeight(),
-                   conv1_.shape().outWidth())),
-      conv3_(shape(c.channels2, c.channels3, 3, 1, 1, conv2_.shape().outHeight(),
-                   conv2_.shape().outWidth())),
-      heat_(shape(c.channels3, 1, 1, 1, 0, conv3_.shape().outHeight(), conv3_.shape().outWidth())),
-      heads_{nn::Conv2d<T>(heat_.shape()), nn::Conv2d<T>(heat_.shape())},
-      softargmax_(1, conv3_.shape().outHeight(), conv3_.shape().outWidth(), max_batch,
-                  gridOptions()) {
-  if (c.width < 8 || c.height < 8) throw std::invalid_argument("CnnLocator: frames too small");
-  const Eigen::Index in = conv1_.inPixels() * max_batch, first = conv1_.outPixels() * max_batch;
-  const Eigen::Index map = conv3_.outPixels() * max_batch;
-  x0_ = Matrix::Zero(3, in);
-  a1_ = Matrix::Zero(c.channels1, first);
-  a2_ = Matrix::Zero(c.channels2, map);
-  a3_ = Matrix::Zero(c.channels3, map);
+    : config_(c), max_batch_(max_batch) {
+  check(c);
+  int in = 3, h = c.height, w = c.width;
+  acts_.push_back(Matrix::Zero(3, Eigen::Index{h} * w * max_batch));
+  for (std::size_t i = 0; i < c.channels.size(); ++i) {
+    convs_.emplace_back(shape(in, c.channels[i], 3, c.strides[i], 1, h, w));
+    in = c.channels[i];
+    h = convs_.back().shape().outHeight();
+    w = convs_.back().shape().outWidth();
+    acts_.push_back(Matrix::Zero(in, convs_.back().outPixels() * max_batch));
+  }
+  d_acts_.resize(acts_.size());
+  for (std::size_t i = 1; i < acts_.size(); ++i)
+    d_acts_[i] = Matrix::Zero(acts_[i].rows(), acts_[i].cols());
+  heads_ = nn::Conv2d<T>(shape(in, kHeadChannels, c.head_kernel, 1, c.head_kernel / 2, h, w));
+  softargmax_ = nn::SpatialSoftArgmax<T>(1, h, w, max_batch, gridOptions(c.mapStride()));
+  const Eigen::Index map = heads_.outPixels() * max_batch;
+  head_maps_ = d_head_maps_ = Matrix::Zero(kHeadChannels, map);
   heat_map_ = d_heat_ = Matrix::Zero(1, map);
-  for (int h = 0; h < kReadouts; ++h) maps_[h] = d_maps_[h] = Matrix::Zero(1, map);
-  d_a3_ = d_a3_part_ = Matrix::Zero(c.channels3, map);
-  d_a2_ = Matrix::Zero(c.channels2, map);
-  d_a1_ = Matrix::Zero(c.channels1, first);
+  for (int r = 0; r < kReadouts; ++r) maps_[r] = d_maps_[r] = Matrix::Zero(1, map);
   uv_ = Matrix::Zero(2, max_batch);
-  readouts_ = Matrix::Zero(kReadouts, max_batch);
+  readouts_ = dr_ = Matrix::Zero(kReadouts, max_batch);
 }
 
 template <typename T>
 void BasicCnnLocator<T>::init(Rng& rng) {
-  for (auto* l : {&conv1_, &conv2_, &conv3_}) l->init(nn::Init::kHe, rng);
-  heat_.init(nn::Init::kXavier, rng);
-  for (auto& h : heads_) h.init(nn::Init::kXavier, rng);
+  for (auto& l : convs_) l.init(nn::Init::kHe, rng);
+  heads_.init(nn::Init::kXavier, rng);
 }
 
 template <typename T>
 void BasicCnnLocator<T>::setInput(int b, const std::uint8_t* rgb) {
   if (b < 0 || b >= max_batch_) throw std::out_of_range("CnnLocator: sample beyond max_batch");
-  const Eigen::Index n = conv1_.inPixels() * 3;
-  T* dst = x0_.data() + b * n;
+  const Eigen::Index n = convs_[0].inPixels() * 3;
+  T* dst = acts_[0].data() + b * n;
   // Centred on mid-grey: the table, arm and cylinder all lie within [-0.5, 0.5].
   for (Eigen::Index i = 0; i < n; ++i) dst[i] = static_cast<T>(rgb[i]) / T(255) - T(0.5);
 }
@@ -76,16 +96,17 @@ void BasicCnnLocator<T>::setInput(int b, const std::uint8_t* rgb) {
 template <typename T>
 void BasicCnnLocator<T>::forward(int batch) {
   if (batch < 1 || batch > max_batch_) throw std::out_of_range("CnnLocator: batch");
-  const Eigen::Index in = conv1_.inPixels() * batch, first = conv1_.outPixels() * batch;
-  const Eigen::Index map = conv3_.outPixels() * batch;
-  conv1_.forward(x0_.leftCols(in), a1_.leftCols(first), true);
-  conv2_.forward(a1_.leftCols(first), a2_.leftCols(map), true);
-  conv3_.forward(a2_.leftCols(map), a3_.leftCols(map), true);
-  heat_.forward(a3_.leftCols(map), heat_map_.leftCols(map));
+  for (std::size_t i = 0; i < convs_.size(); ++i) {
+    convs_[i].forward(acts_[i].leftCols(convs_[i].inPixels() * batch),
+                      acts_[i + 1].leftCols(convs_[i].outPixels() * batch), true);
+  }
+  const Eigen::Index map = heads_.outPixels() * batch;
+  heads_.forward(acts_.back().leftCols(map), head_maps_.leftCols(map));
+  heat_map_.leftCols(map) = head_maps_.row(kHeat).leftCols(map);
   softargmax_.forward(heat_map_.leftCols(map), uv_.leftCols(batch));
-  for (int h = 0; h < kReadouts; ++h) {
-    heads_[h].forward(a3_.leftCols(map), maps_[h].leftCols(map));
-    softargmax_.readout(maps_[h].leftCols(map), readouts_.middleRows(h, 1).leftCols(batch));
+  for (int r = 0; r < kReadouts; ++r) {
+    maps_[r].leftCols(map) = head_maps_.row(r).leftCols(map);
+    softargmax_.readout(maps_[r].leftCols(map), readouts_.middleRows(r, 1).leftCols(batch));
   }
 }
 
@@ -96,14 +117,15 @@ double BasicCnnLocator<T>::visible(int b) const {
 
 template <typename T>
 double BasicCnnLocator<T>::spread(int b) const {
-  const int w = conv3_.shape().outWidth();
-  const Eigen::Index pixels = conv3_.outPixels();
+  const int w = heads_.shape().outWidth();
+  const double stride = config_.mapStride();
+  const Eigen::Index pixels = heads_.outPixels();
   const auto a = softargmax_.attention(b + 1).middleCols(b * pixels, pixels);
   const double mu = uv_(0, b), mv = uv_(1, b);
   double s = 0;
   for (Eigen::Index p = 0; p < pixels; ++p) {
-    const double du = 0.5 + 2.0 * static_cast<double>(p % w) - mu;
-    const double dv = 0.5 + 2.0 * static_cast<double>(p / w) - mv;
+    const double du = 0.5 + stride * static_cast<double>(p % w) - mu;
+    const double dv = 0.5 + stride * static_cast<double>(p / w) - mv;
     s += a(0, p) * (du * du + dv * dv);
   }
   return std::sqrt(s);
@@ -112,51 +134,49 @@ double BasicCnnLocator<T>::spread(int b) const {
 template <typename T>
 void BasicCnnLocator<T>::backward(int batch, const Matrix& duv, const Matrix& dz,
                                   const Matrix& dvis_logit) {
-  const Eigen::Index in = conv1_.inPixels() * batch, first = conv1_.outPixels() * batch;
-  const Eigen::Index map = conv3_.outPixels() * batch;
-  Matrix dr(kReadouts, batch);
-  dr.row(kHeight) = static_cast<T>(config_.z_scale) * dz.leftCols(batch);
-  dr.row(kVisible) = dvis_logit.leftCols(batch);
-  // The heads all read the same features: their input gradients add up.
-  const nn::ConstMatRef<T> a3 = a3_.leftCols(map);
-  auto da3 = d_a3_.leftCols(map);
-  auto part = d_a3_part_.leftCols(map);
-  nn::MatRef<T> da3_ref(da3), part_ref(part);
-  for (int h = 0; h < kReadouts; ++h) {
-    auto dm = d_maps_[h].leftCols(map);
+  const Eigen::Index map = heads_.outPixels() * batch;
+  dr_.row(kHeight).leftCols(batch) = static_cast<T>(config_.z_scale) * dz.leftCols(batch);
+  dr_.row(kVisible).leftCols(batch) = dvis_logit.leftCols(batch);
+  for (int r = 0; r < kReadouts; ++r) {
+    auto dm = d_maps_[r].leftCols(map);
     nn::MatRef<T> dm_ref(dm);
-    softargmax_.readoutBackward(maps_[h].leftCols(map), dr.row(h), &dm_ref);
-    heads_[h].backward(a3, dm, h == 0 ? &da3_ref : &part_ref, &a3);
-    if (h > 0) da3 += part;
+    softargmax_.readoutBackward(maps_[r].leftCols(map), dr_.row(r).leftCols(batch), &dm_ref);
+    d_head_maps_.row(r).leftCols(map) = dm;
   }
   softargmax_.backward(heat_map_.leftCols(map), duv.leftCols(batch), d_heat_.leftCols(map));
-  heat_.backward(a3, d_heat_.leftCols(map), &part_ref, &a3);
-  da3 += part;
-  const nn::ConstMatRef<T> a2 = a2_.leftCols(map), a1 = a1_.leftCols(first);
-  auto da2 = d_a2_.leftCols(map);
-  auto da1 = d_a1_.leftCols(first);
-  nn::MatRef<T> da2_ref(da2), da1_ref(da1);
-  conv3_.backward(a2, da3, &da2_ref, &a2);
-  conv2_.backward(a1, da2, &da1_ref, &a1);
-  conv1_.backward(x0_.leftCols(in), da1, nullptr);
+  d_head_maps_.row(kHeat).leftCols(map) = d_heat_.leftCols(map);
+  // Each layer's input gradient, through the ReLU that made its input (none on the frame).
+  const auto backwardThrough = [&](nn::Conv2d<T>& layer, std::size_t in, const auto& dy) {
+    const Eigen::Index n = layer.inPixels() * batch;
+    const nn::ConstMatRef<T> x = acts_[in].leftCols(n);
+    if (in == 0) {
+      layer.backward(x, dy, nullptr);
+      return;
+    }
+    auto dx = d_acts_[in].leftCols(n);
+    nn::MatRef<T> dx_ref(dx);
+    layer.backward(x, dy, &dx_ref, &x);
+  };
+  backwardThrough(heads_, convs_.size(), d_head_maps_.leftCols(map));
+  for (std::size_t i = convs_.size(); i-- > 0;) {
+    backwardThrough(convs_[i], i, d_acts_[i + 1].leftCols(convs_[i].outPixels() * batch));
+  }
 }
 
 template <typename T>
 void BasicCnnLocator<T>::zeroGrad() {
-  for (auto* l : {&conv1_, &conv2_, &conv3_, &heat_}) l->zeroGrad();
-  for (auto& h : heads_) h.zeroGrad();
+  for (auto& l : convs_) l.zeroGrad();
+  heads_.zeroGrad();
   softargmax_.zeroGrad();
 }
 
 template <typename T>
 std::vector<nn::ParamView<T>> BasicCnnLocator<T>::params() {
   std::vector<nn::ParamView<T>> p;
-  for (auto* l : {&conv1_, &conv2_, &conv3_, &heat_}) {
-    for (const auto& v : l->params()) p.push_back(v);
+  for (auto& l : convs_) {
+    for (const auto& v : l.params()) p.push_back(v);
   }
-  for (auto& h : heads_) {
-    for (const auto& v : h.params()) p.push_back(v);
-  }
+  for (const auto& v : heads_.params()) p.push_back(v);
   for (const auto& v : softargmax_.params()) p.push_back(v);
   return p;
 }
@@ -168,9 +188,8 @@ Eigen::Index BasicCnnLocator<T>::numParams() {
 
 template <typename T>
 double BasicCnnLocator<T>::macsPerFrame() const {
-  double m = 0;
-  for (const auto* l : {&conv1_, &conv2_, &conv3_, &heat_}) m += l->macsPerSample();
-  for (const auto& h : heads_) m += h.macsPerSample();
+  double m = heads_.macsPerSample();
+  for (const auto& l : convs_) m += l.macsPerSample();
   return m;
 }
 
@@ -187,31 +206,64 @@ void BasicCnnLocator<T>::addGradsFrom(BasicCnnLocator& other) {
 template <typename T>
 void BasicCnnLocator<T>::save(nn::BinaryWriter& w) const {
   w.tag("cnn_locator");
-  for (int v :
-       {config_.width, config_.height, config_.channels1, config_.channels2, config_.channels3}) {
-    w.pod(static_cast<std::int32_t>(v));
-  }
-  w.pod(config_.z_reference);
-  w.pod(config_.z_scale);
-  for (const auto* l : {&conv1_, &conv2_, &conv3_, &heat_}) l->save(w);
-  for (const auto& h : heads_) h.save(w);
+  writeCnnConfig(w, config_);
+  for (const auto& l : convs_) l.save(w);
+  heads_.save(w);
   softargmax_.save(w);
 }
 
 template <typename T>
 void BasicCnnLocator<T>::load(nn::BinaryReader& r) {
   r.expectTag("cnn_locator");
-  for (int v :
-       {config_.width, config_.height, config_.channels1, config_.channels2, config_.channels3}) {
-    if (r.pod<std::int32_t>() != v) {
-      throw std::runtime_error("the model's network has other sizes than this locator");
-    }
+  const CnnConfig c = readCnnConfig(r);
+  if (c.width != config_.width || c.height != config_.height || c.channels != config_.channels ||
+      c.strides != config_.strides || c.head_kernel != config_.head_kernel) {
+    throw std::runtime_error("the model's network has other sizes than this locator");
   }
-  config_.z_reference = r.pod<double>();
-  config_.z_scale = r.pod<double>();
-  for (auto* l : {&conv1_, &conv2_, &conv3_, &heat_}) l->load(r);
-  for (auto& h : heads_) h.load(r);
+  config_.z_reference = c.z_reference;
+  config_.z_scale = c.z_scale;
+  for (auto& l : convs_) l.load(r);
+  heads_.load(r);
   softargmax_.load(r);
+}
+
+void writeCnnConfig(nn::BinaryWriter& w, const CnnConfig& c) {
+  w.pod(static_cast<std::int32_t>(c.width));
+  w.pod(static_cast<std::int32_t>(c.height));
+  w.pod(static_cast<std::int32_t>(c.channels.size()));
+  for (std::size_t i = 0; i < c.channels.size(); ++i) {
+    w.pod(static_cast<std::int32_t>(c.channels[i]));
+    w.pod(static_cast<std::int32_t>(c.strides[i]));
+  }
+  w.pod(static_cast<std::int32_t>(c.head_kernel));
+  w.pod(c.z_reference);
+  w.pod(c.z_scale);
+}
+
+CnnConfig readCnnConfig(nn::BinaryReader& r) {
+  CnnConfig c;
+  c.width = r.pod<std::int32_t>();
+  c.height = r.pod<std::int32_t>();
+  if (c.width < 8 || c.width > 4096 || c.height < 8 || c.height > 4096) {
+    throw std::runtime_error("frame size out of range");
+  }
+  const auto layers = r.pod<std::int32_t>();
+  if (layers < 1 || layers > 8) throw std::runtime_error("convolution count out of range (1..8)");
+  c.channels.resize(layers);
+  c.strides.resize(layers);
+  for (int i = 0; i < layers; ++i) {
+    c.channels[i] = r.pod<std::int32_t>();
+    c.strides[i] = r.pod<std::int32_t>();
+  }
+  c.head_kernel = r.pod<std::int32_t>();
+  c.z_reference = r.pod<double>();
+  c.z_scale = r.pod<double>();
+  try {
+    check(c);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  return c;
 }
 
 template class BasicCnnLocator<float>;

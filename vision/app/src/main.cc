@@ -7,6 +7,7 @@
 //   pictures           the extractors' stages and estimates drawn on frames
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -195,37 +196,74 @@ int runPictures(const PicturesArgs& a) {
   return 0;
 }
 
+// Options left at these values keep defaultCascade()'s.
 struct TrainArgs {
-  std::vector<int> channels;
   std::vector<std::string> data;
   std::vector<std::size_t> limits;
-  std::string out;
-  CnnTrainOptions options;
+  std::string out, locator;
+  int epochs = 40, refiner_epochs = 0, batch = 32, threads = 2;
+  double learning_rate = 3e-3;
+  std::uint64_t seed = 1;
+  bool refine = true;
+  struct Network {
+    std::vector<int> channels, strides;
+    int head_kernel = 0, crop = 0;
+    double occlusion = -1, underlay = -1;
+  } net, ref;
 };
 
-int runTrainCnn(TrainArgs a) {
-  if (!a.channels.empty()) {
-    if (a.channels.size() != 3) throw std::invalid_argument("--channels takes three numbers");
-    a.options.network.channels1 = a.channels[0];
-    a.options.network.channels2 = a.channels[1];
-    a.options.network.channels3 = a.channels[2];
+void applyOverrides(const TrainArgs& a, const TrainArgs::Network& n, CnnTrainOptions& o) {
+  if (!n.channels.empty()) o.network.channels = n.channels;
+  if (!n.strides.empty()) o.network.strides = n.strides;
+  if (o.network.channels.size() != o.network.strides.size()) {
+    throw std::invalid_argument("--channels and --strides: one stride for each convolution");
   }
+  if (n.head_kernel > 0) o.network.head_kernel = n.head_kernel;
+  if (n.crop > 0) o.crop = n.crop;
+  if (n.occlusion >= 0) o.occlusion = n.occlusion;
+  if (n.underlay >= 0) o.underlay = n.underlay;
+  o.batch = a.batch;
+  o.threads = a.threads;
+  o.learning_rate = a.learning_rate;
+}
+
+CnnLocator trainAndReport(const char* what, const TrainingSet& set, const CnnTrainOptions& o) {
+  std::printf("%s: %zu frames (%dx%d), %d epochs, batch %d, %d threads\n", what, set.size(),
+              o.crop ? o.crop : set.width, o.crop ? o.crop : set.height, o.epochs, o.batch,
+              o.threads);
+  CnnLocator net = trainCnn(set, o, [](const EpochLog& l) {
+    std::printf("epoch %3d  loss %.4f  pixel error %.3f  %.1f s\n", l.epoch, l.loss, l.pixel_error,
+                l.seconds);
+    std::fflush(stdout);
+  });
+  std::printf("%s: %lld parameters, %.1f M multiply-adds per frame\n", what,
+              static_cast<long long>(net.numParams()), 1e-6 * net.macsPerFrame());
+  return net;
+}
+
+int runTrainCnn(const TrainArgs& a) {
+  CnnCascadeOptions c = defaultCascade(a.epochs, a.seed);
+  if (a.refiner_epochs > 0) c.refiner.epochs = a.refiner_epochs;
+  applyOverrides(a, a.net, c.locator);
+  applyOverrides(a, a.ref, c.refiner);
   TrainingSet set;
   for (std::size_t i = 0; i < a.data.size(); ++i) {
     const Dataset d = Dataset::open(a.data[i]);
     set.add(d, i < a.limits.size() ? a.limits[i] : 0);
     set.addBackgrounds(d);
   }
-  std::printf("training on %zu frames (%dx%d), %d epochs, batch %d, %d threads\n", set.size(),
-              set.width, set.height, a.options.epochs, a.options.batch, a.options.threads);
-  CnnLocator model = trainCnn(set, a.options, [](const EpochLog& l) {
-    std::printf("epoch %3d  loss %.4f  pixel error %.3f  %.1f s\n", l.epoch, l.loss, l.pixel_error,
-                l.seconds);
-    std::fflush(stdout);
-  });
-  saveCnnModel(a.out, model);
-  std::printf("model: %s (%lld parameters, %.1f M multiply-adds per frame)\n", a.out.c_str(),
-              static_cast<long long>(model.numParams()), 1e-6 * model.macsPerFrame());
+  const auto t0 = std::chrono::steady_clock::now();
+  // The locator: trained here, or taken from a model file to give a new refiner.
+  std::optional<CnnModel> model;
+  if (a.locator.empty()) {
+    model.emplace(trainAndReport("locator", set, c.locator));
+  } else {
+    model.emplace(loadCnnModel(a.locator).locator);
+  }
+  if (a.refine) model->refiner.emplace(trainAndReport("refiner", set, c.refiner));
+  saveCnnModel(a.out, *model);
+  std::printf("model: %s (trained in %.1f s)\n", a.out.c_str(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }
 
@@ -338,12 +376,35 @@ int main(int argc, char** argv) {
       ->required();
   train->add_option("--limit", tr.limits, "first N frames of each --data (0: all)");
   train->add_option("--out", tr.out, "model file to write")->required();
-  train->add_option("--epochs", tr.options.epochs)->check(CLI::Range(1, 100000));
-  train->add_option("--batch", tr.options.batch)->check(CLI::Range(1, 4096));
-  train->add_option("--lr", tr.options.learning_rate, "initial learning rate");
-  train->add_option("--threads", tr.options.threads)->check(CLI::Range(1, 16));
-  train->add_option("--seed", tr.options.seed);
-  train->add_option("--channels", tr.channels, "channels of the three convolutions");
+  train->add_option("--epochs", tr.epochs, "the locator's epochs")->check(CLI::Range(1, 100000));
+  train->add_option("--refiner-epochs", tr.refiner_epochs, "0: three times --epochs")
+      ->check(CLI::Range(0, 100000));
+  train->add_option("--batch", tr.batch)->check(CLI::Range(1, 4096));
+  train->add_option("--lr", tr.learning_rate, "initial learning rate");
+  train->add_option("--threads", tr.threads)->check(CLI::Range(1, 16));
+  train->add_option("--seed", tr.seed);
+  train->add_flag("--refine,!--no-refine", tr.refine,
+                  "train the refiner too: a second locator on crops around the cylinder");
+  train->add_option("--locator", tr.locator, "model file whose locator to keep (a new refiner)");
+  for (auto [prefix, n] :
+       {std::pair<std::string, TrainArgs::Network*>{"", &tr.net}, {"refiner-", &tr.ref}}) {
+    const std::string who = prefix.empty() ? "the locator" : "the refiner";
+    train->add_option("--" + prefix + "channels", n->channels,
+                      who + "'s 3x3 convolutions: output channels of each");
+    train->add_option("--" + prefix + "strides", n->strides, who + "'s strides (1 or 2)");
+    train->add_option("--" + prefix + "head-kernel", n->head_kernel, who + "'s heads' kernel (odd)")
+        ->check(CLI::Range(1, 15));
+    train
+        ->add_option("--" + prefix + "occlusion", n->occlusion,
+                     who + ": share of whole cylinders with an arm drawn over part of them")
+        ->check(CLI::Range(0.0, 1.0));
+    train
+        ->add_option("--" + prefix + "underlay", n->underlay,
+                     who + ": share of whole cylinders with an arm drawn behind them")
+        ->check(CLI::Range(0.0, 1.0));
+  }
+  train->add_option("--crop", tr.ref.crop, "the refiner's crop, pixels")
+      ->check(CLI::Range(8, 4096));
 
   AutoencoderArgs ae;
   auto* autoencoder =

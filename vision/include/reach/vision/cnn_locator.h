@@ -1,13 +1,15 @@
 #pragma once
-// The CNN extractor's network, a fully convolutional locator: three convolutions (the first
-// at stride 2) make a map of features at half the frame's resolution, and 1x1 heads read it.
-// The first head is a heat map whose spatial soft-argmax is the image of the cylinder's
-// centre: an expectation over the map, so sub-pixel by construction. The others are read
-// out under the heat's attention: the centre's height (upright or lying) and how much of the
-// cylinder is visible. (Tried without gain, docs/vision.md: per-cell offsets read out the
-// same way, as in CenterNet; the stride in the second convolution instead of the first.) Being
-// convolutional it learns one detector that works wherever the cylinder stands, so a few thousand
-// simulated frames are enough and no outside data set is needed.
+// The CNN extractor's network, a fully convolutional locator: 3x3 convolutions with ReLU (by
+// default three, the first at stride 2) make a map of features, and one convolution of heads
+// reads it. The first head is a heat map whose spatial soft-argmax is the image of the
+// cylinder's centre: an expectation over the map, so sub-pixel by construction. The others are
+// read out under the heat's attention: the centre's height (upright or lying) and how much of
+// the cylinder is visible. The same network, on crops at full resolution, is the extractor's
+// refiner (cnn_extractor.h). (Tried without gain, docs/vision.md: per-cell offsets read out the
+// same way, as in CenterNet; the stride in the second convolution instead of the first; a
+// coarser map at stride 4 with a fourth convolution.) Being convolutional it learns one
+// detector that works wherever the cylinder stands, so a few thousand simulated frames are
+// enough and no outside data set is needed.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -21,10 +23,16 @@ namespace reach::vision {
 
 struct CnnConfig {
   int width = 120, height = 120;
-  int channels1 = 8, channels2 = 16, channels3 = 16;
+  // The 3x3 convolutions: each one's output channels and stride (1 or 2).
+  std::vector<int> channels = {8, 16, 16};
+  std::vector<int> strides = {2, 1, 1};
+  // The heads' square kernel (odd): wider heads see more of the arm around a cylinder.
+  int head_kernel = 1;
   // The height readout r gives z = z_reference + z_scale * r.
   double z_reference = 1.12;
   double z_scale = 0.05;
+  // Input pixels per cell of the heads' map.
+  int mapStride() const;
 };
 
 // Float for training and inference; double instantiated for the gradient tests.
@@ -69,17 +77,26 @@ class BasicCnnLocator {
  private:
   CnnConfig config_;
   int max_batch_;
-  // The 1x1 heads that are read out under the attention, and their maps.
+  // The heads, one convolution: output channel kHeat is the heat map, the others the maps
+  // read out under its attention.
   enum Readout { kHeight, kVisible, kReadouts };
+  static constexpr int kHeat = kReadouts, kHeadChannels = kReadouts + 1;
 
-  nn::Conv2d<T> conv1_, conv2_, conv3_, heat_;
-  std::array<nn::Conv2d<T>, kReadouts> heads_;
+  std::vector<nn::Conv2d<T>> convs_;
+  nn::Conv2d<T> heads_;
   nn::SpatialSoftArgmax<T> softargmax_;
-  Matrix x0_, a1_, a2_, a3_, heat_map_;
+  // acts_[0] the input, acts_[i + 1] convolution i's output; d_acts_ their gradients.
+  std::vector<Matrix> acts_, d_acts_;
+  Matrix head_maps_, d_head_maps_, heat_map_, dr_;
   std::array<Matrix, kReadouts> maps_, d_maps_;
   Matrix uv_, readouts_;  // readouts_: kReadouts x batch
-  Matrix d_heat_, d_a3_, d_a3_part_, d_a2_, d_a1_;
+  Matrix d_heat_;
 };
+
+// The configuration as model files keep it. read throws std::runtime_error for values out of
+// range (a file that lies must not allocate a huge network).
+void writeCnnConfig(nn::BinaryWriter& w, const CnnConfig& c);
+CnnConfig readCnnConfig(nn::BinaryReader& r);
 
 extern template class BasicCnnLocator<float>;
 extern template class BasicCnnLocator<double>;

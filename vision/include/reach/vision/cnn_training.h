@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "reach/vision/cnn_locator.h"
+#include "reach/vision/cylinder_silhouette.h"
 #include "reach/vision/dataset.h"
 
 namespace reach::vision {
@@ -21,8 +22,13 @@ struct TrainingSet {
     double z = 0.0;
     double visible = 0.0;
     bool has_position = false;  // visible enough to train the position on
+    CylinderPose pose;          // for the outline that occlusion augmentation covers
   };
   std::vector<Label> labels;
+  CameraView view;
+  CylinderGeometry geometry;
+  std::vector<std::size_t> arm_frames;  // frames with the arm at a random pose
+  double min_visible = 0.35;            // of the first add()
 
   std::size_t size() const { return labels.size(); }
   const std::uint8_t* frame(std::size_t i) const {
@@ -43,6 +49,15 @@ struct CnnTrainOptions {
   double final_learning_rate = 5e-5;
   int threads = 2;
   std::uint64_t seed = 1;
+  // Share of the samples showing a whole cylinder that get an arm drawn over part of it
+  // (the arm of a frame at a random pose, shifted): partly hidden cylinders to learn from.
+  double occlusion = 0.0;
+  // Share that get it drawn behind the cylinder: a cylinder seen against the arm.
+  double underlay = 0.0;
+  // A refiner (crop > 0) learns on crop x crop pixels around the cylinder, placed up to
+  // crop_jitter pixels off its centre; 0: the locator, on whole frames.
+  int crop = 0;
+  int crop_jitter = 4;
 };
 
 struct EpochLog {
@@ -55,5 +70,16 @@ struct EpochLog {
 // Throws std::invalid_argument for an empty set or bad options.
 CnnLocator trainCnn(const TrainingSet& data, const CnnTrainOptions& options,
                     const std::function<void(const EpochLog&)>& progress = {});
+
+// The CNN extractor as reach-vision train-cnn makes it (docs/vision.md says why): a coarse
+// locator on whole frames (its map at stride 4: it only has to find the crop), then a refiner
+// on 40 x 40 crops at full resolution, three times the locator's epochs (its crops are
+// cheap), both trained with arms drawn over (70 % of the refiner's whole cylinders, 30 % of the
+// locator's) and behind (20 %) the cylinder.
+struct CnnCascadeOptions {
+  CnnTrainOptions locator, refiner;
+  bool refine = true;  // false: the locator alone
+};
+CnnCascadeOptions defaultCascade(int epochs = 40, std::uint64_t seed = 1);
 
 }  // namespace reach::vision
