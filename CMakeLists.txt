@@ -17,6 +17,13 @@ add_compile_options(-Wall -Wextra)
 if(REACH_WERROR)
   add_compile_options(-Werror)
 endif()
+# scripts/sanitize.sh: "address,undefined" or "thread", in a build folder of its own.
+set(REACH_SANITIZE "" CACHE STRING "sanitizers to build with (address,undefined | thread)")
+if(REACH_SANITIZE)
+  add_compile_options(-fsanitize=${REACH_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${REACH_SANITIZE})
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(REACH_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

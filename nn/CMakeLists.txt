@@ -1,6 +1,7 @@
 # reach_nn: tensors, layers (dense, convolution, spatial soft-argmax), Adam, checkpoint archive.
 # Shared by the RL core and the vision layer, so it knows neither.
 add_library(reach_nn STATIC
+  src/archive_file.cc
   src/binary_io.cc
   src/conv2d.cc
   src/gemm_avx2.cc

@@ -12,7 +12,6 @@ add_library(reach_vision STATIC
   src/extraction_report.cc
   src/feature_point_autoencoder.cc
   src/frame.cc
-  src/model_file.cc
   src/occlusion_augmenter.cc
   src/pictures.cc)
 target_include_directories(reach_vision PUBLIC include)

@@ -17,6 +17,7 @@ add_library(reach_agent_app STATIC
   src/pictures.cc
   src/progress.cc
   src/report.cc
+  src/run_lock.cc
   src/trainer.cc
   src/training_metrics.cc)
 target_include_directories(reach_agent_app PUBLIC include)

@@ -1,7 +1,10 @@
 // The training loop on the toy arm: the curriculum callback moves agent and env together,
 // and a run resumed from its checkpoint continues exactly as the uninterrupted run.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,7 +14,9 @@
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/checkpoint_evaluation.h"
 #include "reach/agent/curriculum_callback.h"
+#include "reach/agent/run_lock.h"
 #include "reach/agent/trainer.h"
+#include "reach/common/atomic_file.h"
 #include "scratch_dir.h"
 
 namespace reach::agent {
@@ -224,10 +229,77 @@ TEST(Checkpoint, HalfWrittenGenerationIsIgnoredAndDamageDetected) {
   const CheckpointFiles two = write("agent two!");
   EXPECT_EQ(two.generation, 2);
   EXPECT_FALSE(fs::exists(one.agent));
+  // A flipped bit keeps the size: the manifest's checksum catches it, naming the file.
+  std::string flipped = slurp(two.state);
+  flipped[2] ^= 0x04;
+  std::ofstream(two.state, std::ios::binary | std::ios::trunc) << flipped;
+  try {
+    dir.latest();
+    ADD_FAILURE() << "a damaged state file was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("state-000002.bin"), std::string::npos) << e.what();
+  }
   std::ofstream(two.agent) << "cut";
+  EXPECT_THROW(dir.latest(), std::runtime_error);
+  std::ofstream(d / "MANIFEST.json", std::ios::trunc) << "{\"format\": 3}";
+  EXPECT_THROW(dir.latest(), std::runtime_error);
+  std::ofstream(d / "MANIFEST.json", std::ios::trunc) << "[1, 2";
   EXPECT_THROW(dir.latest(), std::runtime_error);
   EXPECT_EQ(CheckpointDir::locate(d.parent_path().string() + "/" + d.filename().string()),
             d.string());
+}
+
+// A disk that fills up while a checkpoint is written (here a file size limit, which fails the
+// write as ENOSPC would): a clear error, and the previous checkpoint still complete.
+TEST(Checkpoint, DiskFullKeepsThePreviousCheckpoint) {
+  const fs::path d = test::scratchPath("diskfull");
+  CheckpointDir dir(d.string());
+  const auto write = [&](const std::string& agent_bytes) {
+    return dir.write(
+        10, 0, [&](const std::string& p) { writeFileAtomically(p, agent_bytes); }, "state",
+        "name: x\n");
+  };
+  write("agent one");
+  struct rlimit old {};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of a signal
+  struct rlimit small = old;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  try {
+    write(std::string(100000, 'x'));
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_NE(error.find("cannot write"), std::string::npos) << error;
+  EXPECT_NE(error.find("agent-000002.bin"), std::string::npos) << error;
+  const auto files = dir.latest();
+  ASSERT_TRUE(files);
+  EXPECT_EQ(files->generation, 1);
+  EXPECT_EQ(slurp(files->agent), "agent one");
+}
+
+// One trainer per run folder: a second is refused at once, naming the holder; the hold ends
+// with its owner.
+TEST(RunFolderLock, ASecondHolderIsRefusedNamingTheFirst) {
+  const fs::path d = test::scratchPath("lock");
+  {
+    const RunFolderLock first(d.string());
+    try {
+      RunFolderLock second(d.string());
+      ADD_FAILURE() << "two holds on one run folder";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("in use by process " + std::to_string(::getpid())), std::string::npos)
+          << what;
+      EXPECT_NE(what.find(d.string()), std::string::npos) << what;
+    }
+  }
+  EXPECT_NO_THROW(RunFolderLock again(d.string()));
 }
 
 }  // namespace

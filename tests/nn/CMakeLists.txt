@@ -11,3 +11,6 @@ gtest_discover_tests(nn_test PROPERTIES LABELS nn DISCOVERY_TIMEOUT 30)
 # Eigen fallback would otherwise go untested on such machines.
 gtest_discover_tests(nn_test TEST_PREFIX "generic."
                      PROPERTIES ENVIRONMENT "REACH_SIMD=generic" LABELS nn DISCOVERY_TIMEOUT 30)
+# expectFilesThatLieRefused, for every layer whose files are archives (agents, vision models).
+add_library(reach_test_archive INTERFACE)
+target_include_directories(reach_test_archive INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

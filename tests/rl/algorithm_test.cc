@@ -2,8 +2,10 @@
 // reproducible and resumable.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 
+#include "archive_file_checks.h"
 #include "reach/rl/env.h"
 #include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
@@ -213,6 +215,28 @@ TEST(Checkpoint, WrongAlgorithmIsRejected) {
   Td3(c).save(path);
   Sac sac(c);
   EXPECT_THROW(sac.load(path), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
+// A flipped bit, a truncation, an empty or a foreign file: refused, naming the file, never loaded.
+TEST(Checkpoint, AgentFilesThatLieAreRefused) {
+  ToyArmConfig env_cfg;
+  auto c = toyConfig(env_cfg);
+  const std::string path = nn::test::tempPath("lies.bin");
+  Td3(c).save(path);
+  Td3 agent(c);
+  agent.load(path);
+  // A version-1 file (written before agent files had a checksum: the same bytes without the
+  // trailer) still loads.
+  std::string bytes = nn::loadBytes(path);
+  const std::size_t version_at = 4 + std::string("reach-rl-checkpoint").size();
+  const std::uint32_t one = 1;
+  std::memcpy(bytes.data() + version_at, &one, sizeof one);
+  nn::saveBytes(path, bytes.substr(0, bytes.size() - 8));
+  EXPECT_NO_THROW(agent.load(path));
+  Td3(c).save(path);
+  test::expectFilesThatLieRefused(path, "lies.bin", "agent file",
+                                  [&](const std::string& p) { agent.load(p); });
   std::filesystem::remove(path);
 }
 

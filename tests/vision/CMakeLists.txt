@@ -7,6 +7,6 @@ add_executable(vision_test
   dataset_test.cc
   occlusion_augmenter_test.cc
   silhouette_test.cc)
-target_link_libraries(vision_test PRIVATE reach_vision reach_vision_record reach_test_server
+target_link_libraries(vision_test PRIVATE reach_vision reach_vision_record reach_test_server reach_test_archive
   GTest::gtest_main)
 gtest_discover_tests(vision_test PROPERTIES TIMEOUT 300)

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "model_file_checks.h"
+#include "archive_file_checks.h"
 #include "reach/vision/autoencoder_training.h"
 #include "reach/vision/feature_point_autoencoder.h"
 

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "frame_recorder.h"
-#include "model_file_checks.h"
+#include "archive_file_checks.h"
 #include "reach/vision/cnn_extractor.h"
 #include "reach/vision/cnn_training.h"
 #include "reach/vision/extraction_report.h"

@@ -4,17 +4,17 @@
 #include <optional>
 #include <stdexcept>
 
-#include "model_file.h"
+#include "reach/nn/archive_file.h"
 
 namespace reach::vision {
 namespace {
 
-constexpr ModelFormat kFormat{"CNN model", "reach-cnn-extractor", 2};
+constexpr nn::ArchiveFormat kFormat{"CNN model", "reach-cnn-extractor", 2};
 
 }  // namespace
 
 void saveCnnModel(const std::string& path, const CnnModel& model) {
-  saveModelFile(path, kFormat, [&](nn::BinaryWriter& w) {
+  nn::saveArchiveFile(path, kFormat, [&](nn::BinaryWriter& w) {
     w.pod(static_cast<std::int32_t>(model.refiner ? 2 : 1));
     writeCnnConfig(w, model.locator.config());
     model.locator.save(w);
@@ -27,7 +27,7 @@ void saveCnnModel(const std::string& path, const CnnModel& model) {
 
 CnnModel loadCnnModel(const std::string& path) {
   std::optional<CnnModel> model;
-  loadModelFile(path, kFormat, [&](nn::BinaryReader& r) {
+  nn::loadArchiveFile(path, kFormat, [&](nn::BinaryReader& r) {
     const auto networks = r.pod<std::int32_t>();
     if (networks != 1 && networks != 2) throw std::runtime_error("network count not 1 or 2");
     CnnLocator locator(readCnnConfig(r), 1);

@@ -3,7 +3,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "model_file.h"
+#include "reach/nn/archive_file.h"
 #include "reach/vision/frame.h"
 
 namespace reach::vision {
@@ -127,11 +127,11 @@ template void downsampleFrame<float>(const AutoencoderConfig&, const std::uint8_
 template void downsampleFrame<double>(const AutoencoderConfig&, const std::uint8_t*, double*);
 
 namespace {
-constexpr ModelFormat kFormat{"autoencoder model", "reach-feature-point-autoencoder", 2};
+constexpr nn::ArchiveFormat kFormat{"autoencoder model", "reach-feature-point-autoencoder", 2};
 }  // namespace
 
 void saveAutoencoderModel(const std::string& path, const FeaturePointAutoencoder& model) {
-  saveModelFile(path, kFormat, [&](nn::BinaryWriter& w) {
+  nn::saveArchiveFile(path, kFormat, [&](nn::BinaryWriter& w) {
     const AutoencoderConfig& c = model.config();
     for (int v :
          {c.width, c.height, c.channels1, c.channels2, c.points, c.decoder_hidden, c.downsample}) {
@@ -143,7 +143,7 @@ void saveAutoencoderModel(const std::string& path, const FeaturePointAutoencoder
 
 FeaturePointAutoencoder loadAutoencoderModel(const std::string& path, int max_batch) {
   std::optional<FeaturePointAutoencoder> model;
-  loadModelFile(path, kFormat, [&](nn::BinaryReader& r) {
+  nn::loadArchiveFile(path, kFormat, [&](nn::BinaryReader& r) {
     AutoencoderConfig c;
     for (int* v : {&c.width, &c.height, &c.channels1, &c.channels2, &c.points, &c.decoder_hidden,
                    &c.downsample}) {

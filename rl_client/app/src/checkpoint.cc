@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "reach/common/atomic_file.h"
+#include "reach/common/checksum.h"
 
 namespace fs = std::filesystem;
 
@@ -16,6 +17,16 @@ namespace {
 
 constexpr const char* kManifest = "MANIFEST.json";
 constexpr const char* kFormat = "reach-agent-checkpoint";
+// Version 2 keeps each file's checksum; version 1 manifests (sizes only) still load.
+constexpr int kVersion = 2;
+
+std::string readWhole(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("checkpoint file missing: " + p.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 std::string generationName(const char* stem, int generation, const char* ext) {
   char buf[64];
@@ -36,6 +47,9 @@ void removeOtherGenerations(const fs::path& dir, int keep) {
     }
   }
 }
+
+// The files a parsed manifest names in d, checked.
+CheckpointFiles fromManifest(const fs::path& d, const nlohmann::json& m);
 
 }  // namespace
 
@@ -60,15 +74,18 @@ CheckpointFiles CheckpointDir::write(std::int64_t episodes, int stage,
   writeFileAtomically(f.config, config_yaml);
   nlohmann::json m;
   m["format"] = kFormat;
-  m["version"] = 1;
+  m["version"] = kVersion;
   m["generation"] = f.generation;
   m["episodes"] = episodes;
   m["stage"] = stage;
   for (const auto& [key, path] : {std::pair<const char*, const std::string&>{"agent", f.agent},
                                   {"state", f.state},
                                   {"config", f.config}}) {
+    // Read back from the disk: the sum is of what a resume will read.
+    const std::string bytes = readWhole(path);
     m["files"][key] = {{"name", fs::path(path).filename().string()},
-                       {"bytes", fs::file_size(path)}};
+                       {"bytes", bytes.size()},
+                       {"fnv1a64", checksumHex(fnv1a64(bytes))}};
   }
   writeFileAtomically(d / kManifest, m.dump(2) + "\n");
   removeOtherGenerations(d, f.generation);
@@ -77,16 +94,29 @@ CheckpointFiles CheckpointDir::write(std::int64_t episodes, int stage,
 
 std::optional<CheckpointFiles> CheckpointDir::latest() const {
   const fs::path d(dir_);
-  std::ifstream in(d / kManifest);
+  const fs::path manifest = d / kManifest;
+  std::ifstream in(manifest);
   if (!in) return std::nullopt;
-  nlohmann::json m;
   try {
+    nlohmann::json m;
     in >> m;
+    return fromManifest(d, m);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("checkpoint manifest unreadable: " + std::string(e.what()));
+    throw std::runtime_error(manifest.string() + ": not a readable checkpoint manifest (" +
+                             e.what() + ")");
   }
-  if (m.value("format", "") != kFormat || m.value("version", 0) != 1) {
-    throw std::runtime_error((d / kManifest).string() + " is not a reach-agent checkpoint");
+}
+
+namespace {
+
+CheckpointFiles fromManifest(const fs::path& d, const nlohmann::json& m) {
+  const std::string manifest = (d / kManifest).string();
+  if (!m.is_object() || m.value("format", "") != kFormat) {
+    throw std::runtime_error(manifest + " is not a reach-agent checkpoint");
+  }
+  if (const int v = m.value("version", 0); v < 1 || v > kVersion) {
+    throw std::runtime_error(manifest + ": checkpoint version " + std::to_string(v) +
+                             ", this build reads 1 to " + std::to_string(kVersion));
   }
   CheckpointFiles f;
   f.generation = m.at("generation").get<int>();
@@ -96,16 +126,30 @@ std::optional<CheckpointFiles> CheckpointDir::latest() const {
   const char* keys[] = {"agent", "state", "config"};
   for (int i = 0; i < 3; ++i) {
     const auto& entry = m.at("files").at(keys[i]);
-    const fs::path p = d / entry.at("name").get<std::string>();
+    const std::string name = entry.at("name").get<std::string>();
+    // The manifest names files beside it, nothing else.
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+      throw std::runtime_error(manifest + ": not a file name: " + name);
+    }
+    const fs::path p = d / name;
     std::error_code ec;
     const auto size = fs::file_size(p, ec);
     if (ec || size != entry.at("bytes").get<std::uintmax_t>()) {
-      throw std::runtime_error("checkpoint file missing or damaged: " + p.string());
+      throw std::runtime_error("checkpoint file missing or of the wrong size: " + p.string());
+    }
+    if (entry.contains("fnv1a64") &&
+        checksumHex(fnv1a64(readWhole(p))) != entry.at("fnv1a64").get<std::string>()) {
+      throw std::runtime_error(
+          "checkpoint file damaged (its checksum does not match the "
+          "manifest's): " +
+          p.string());
     }
     *paths[i] = p.string();
   }
   return f;
 }
+
+}  // namespace
 
 std::optional<std::string> CheckpointDir::locate(const std::string& dir) {
   for (const fs::path& p : {fs::path(dir), fs::path(dir) / "checkpoint"}) {

@@ -164,6 +164,8 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
     if (t.config.empty()) throw std::runtime_error("--resume without --config needs --out");
     out = "runs/" + std::filesystem::path(t.config).stem().string();
   }
+  // Before anything slow: a second trainer on this folder is refused at once.
+  const RunFolderLock lock(out);
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kTraining)));
@@ -171,6 +173,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   TrainOptions o;
   o.out_dir = out;
   o.resume = t.resume;
+  o.lock = &lock;
   o.interactive_progress = isatty(fileno(stderr)) != 0;
   o.interrupt = &g_interrupt;
   std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include "reach/agent/action_space_adapter.h"
@@ -112,6 +113,8 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
                    const TrainOptions& o) {
   validateStages(c);
   const auto t0 = std::chrono::steady_clock::now();
+  std::optional<RunFolderLock> own_lock;
+  if (!o.lock || o.lock->dir() != o.out_dir) own_lock.emplace(o.out_dir);
   std::filesystem::create_directories(o.out_dir);
   const std::string latent_model =
       c.observation.latent() ? prepareLatentModel(c, envs, o.out_dir, o.progress_stream) : "";

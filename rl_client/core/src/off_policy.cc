@@ -4,12 +4,15 @@
 #include <optional>
 #include <stdexcept>
 
+#include "reach/nn/archive_file.h"
 #include "reach/rl/async_step.h"
 
 namespace reach::rl {
 namespace {
 
-constexpr std::uint32_t kCheckpointVersion = 1;
+// Version 2: the archive ends in a checksum (a damaged file is refused, not loaded); version 1
+// files, the same without it, still load.
+constexpr nn::ArchiveFormat kAgentFile{"agent file", "reach-rl-checkpoint", 2, 1};
 constexpr std::uint64_t kEvalStream = 2;
 
 TransitionDims dimsOf(const OffPolicyConfig& c) {
@@ -330,51 +333,46 @@ EvaluationResult OffPolicyAgent::evaluate(VecGoalEnv& env, int episodes) {
 }
 
 void OffPolicyAgent::save(const std::string& path, bool include_replay) const {
-  nn::BinaryWriter w;
-  w.tag("reach-rl-checkpoint");
-  w.pod(kCheckpointVersion);
-  w.tag(name_);
-  w.pod(config_.obs_dim);
-  w.pod(config_.goal_dim);
-  w.pod(config_.action_dim);
-  w.pod(env_steps_);
-  w.pod(updates_);
-  w.pod(rng_.state());
-  w.pod(eval_rng_.state());
-  w.pod(sampler_.reward().type);
-  w.pod(sampler_.reward().threshold);
-  obs_norm_.save(w);
-  goal_norm_.save(w);
-  saveModel(w);
-  w.pod(static_cast<std::uint8_t>(include_replay));
-  if (include_replay) replay_.save(w);
-  nn::saveBytes(path, w.bytes());
+  nn::saveArchiveFile(path, kAgentFile, [&](nn::BinaryWriter& w) {
+    w.tag(name_);
+    w.pod(config_.obs_dim);
+    w.pod(config_.goal_dim);
+    w.pod(config_.action_dim);
+    w.pod(env_steps_);
+    w.pod(updates_);
+    w.pod(rng_.state());
+    w.pod(eval_rng_.state());
+    w.pod(sampler_.reward().type);
+    w.pod(sampler_.reward().threshold);
+    obs_norm_.save(w);
+    goal_norm_.save(w);
+    saveModel(w);
+    w.pod(static_cast<std::uint8_t>(include_replay));
+    if (include_replay) replay_.save(w);
+  });
 }
 
 void OffPolicyAgent::load(const std::string& path) {
-  nn::BinaryReader r(nn::loadBytes(path));
-  r.expectTag("reach-rl-checkpoint");
-  if (r.pod<std::uint32_t>() != kCheckpointVersion) {
-    throw std::runtime_error("checkpoint: unsupported version");
-  }
-  r.expectTag(name_);
-  if (r.pod<int>() != config_.obs_dim || r.pod<int>() != config_.goal_dim ||
-      r.pod<int>() != config_.action_dim) {
-    throw std::runtime_error("checkpoint: dimensions differ");
-  }
-  env_steps_ = r.pod<std::int64_t>();
-  updates_ = r.pod<std::int64_t>();
-  rng_.setState(r.pod<Rng::State>());
-  eval_rng_.setState(r.pod<Rng::State>());
-  RewardFunction reward;
-  reward.type = r.pod<RewardType>();
-  reward.threshold = r.pod<double>();
-  sampler_.reward() = reward;
-  obs_norm_.load(r);
-  goal_norm_.load(r);
-  loadModel(r);
-  if (r.pod<std::uint8_t>()) replay_.load(r);
-  if (!r.atEnd()) throw std::runtime_error("checkpoint: trailing bytes");
+  nn::loadArchiveFile(path, kAgentFile, [&](nn::BinaryReader& r) {
+    r.expectTag(name_);
+    if (r.pod<int>() != config_.obs_dim || r.pod<int>() != config_.goal_dim ||
+        r.pod<int>() != config_.action_dim) {
+      throw std::runtime_error("another agent's dimensions (observation, goal, action)");
+    }
+    env_steps_ = r.pod<std::int64_t>();
+    updates_ = r.pod<std::int64_t>();
+    rng_.setState(r.pod<Rng::State>());
+    eval_rng_.setState(r.pod<Rng::State>());
+    RewardFunction reward;
+    reward.type = r.pod<RewardType>();
+    reward.threshold = r.pod<double>();
+    sampler_.reward() = reward;
+    obs_norm_.load(r);
+    goal_norm_.load(r);
+    loadModel(r);
+    if (r.pod<std::uint8_t>()) replay_.load(r);
+    if (!r.atEnd()) throw std::runtime_error("trailing bytes after the agent");
+  });
 }
 
 Vec<double> OffPolicyAgent::parameterVector() const {

@@ -95,7 +95,8 @@ class BinaryReader {
 
  private:
   void need(std::size_t n) const {
-    if (pos_ + n > bytes_.size()) throw std::runtime_error("checkpoint: truncated");
+    // Written so that a huge n read from a damaged file cannot wrap around.
+    if (n > bytes_.size() - pos_) throw std::runtime_error("checkpoint: truncated");
   }
   std::string bytes_;
   std::size_t pos_ = 0;

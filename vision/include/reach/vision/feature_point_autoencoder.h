@@ -89,7 +89,7 @@ extern template class BasicFeaturePointAutoencoder<double>;
 using FeaturePointAutoencoder = BasicFeaturePointAutoencoder<float>;
 
 // Model files: a tagged archive with the sizes and weights and a checksum of the whole
-// (model_file.h). Loading throws std::runtime_error naming the file and what is wrong.
+// (reach/nn/archive_file.h). Loading throws std::runtime_error naming the file and what is wrong.
 void saveAutoencoderModel(const std::string& path, const FeaturePointAutoencoder& model);
 FeaturePointAutoencoder loadAutoencoderModel(const std::string& path, int max_batch);
 

@@ -25,7 +25,8 @@ class CheckpointDir {
   CheckpointFiles write(std::int64_t episodes, int stage,
                         const std::function<void(const std::string&)>& save_agent,
                         const std::string& state_bytes, const std::string& config_yaml);
-  // The complete checkpoint the manifest names (sizes checked); nullopt when there is none.
+  // The complete checkpoint the manifest names (sizes and checksums checked); nullopt when
+  // there is none. Throws std::runtime_error naming the file that is damaged or foreign.
   std::optional<CheckpointFiles> latest() const;
 
   // DIR itself or DIR/checkpoint, whichever holds a manifest.

@@ -13,6 +13,7 @@
 
 #include "reach/agent/env_provider.h"
 #include "reach/agent/experiment_config.h"
+#include "reach/agent/run_lock.h"
 #include "reach/rl/off_policy.h"
 
 namespace reach::agent {
@@ -23,6 +24,9 @@ struct TrainOptions {
   bool interactive_progress = false;
   std::FILE* progress_stream = stderr;  // nullptr: no progress output
   const std::atomic<bool>* interrupt = nullptr;
+  // The caller's hold on out_dir, taken before anything slow (starting servers) so that a
+  // second trainer is refused at once; without one, train() takes its own.
+  const RunFolderLock* lock = nullptr;
 };
 
 struct TrainOutcome {

@@ -1,6 +1,7 @@
 #pragma once
-// Model files that lie (vision/src/model_file.h): a flipped bit, a truncation, an empty file
-// and a foreign one are each refused with an error that names the file and what is wrong.
+// Archive files that lie (reach/nn/archive_file.h: agents, vision models): a flipped bit, a
+// truncation, an empty file and a foreign one are each refused with an error that names the
+// file and what is wrong.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -9,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace reach::vision::test {
+namespace reach::test {
 
 // load(path) must throw std::runtime_error for each lie written over path's good model;
 // kind: the words every such error starts its complaint with ("CNN model").
@@ -26,7 +27,7 @@ inline void expectFilesThatLieRefused(const std::string& path, const std::string
     std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
     try {
       load(path);
-      ADD_FAILURE() << "loaded a model that lies (" << words << ")";
+      ADD_FAILURE() << "loaded a file that lies (" << words << ")";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find(file_name), std::string::npos) << e.what();
@@ -40,4 +41,4 @@ inline void expectFilesThatLieRefused(const std::string& path, const std::string
   expectError(std::string(100, 'x'), kind);
 }
 
-}  // namespace reach::vision::test
+}  // namespace reach::test

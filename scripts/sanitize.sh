@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The test suite under sanitizers, each in a build folder of its own:
+#   asan  AddressSanitizer + UndefinedBehaviorSanitizer (leaks included), the whole suite;
+#   tsan  ThreadSanitizer on the concurrent parts: the service (its thread pool, the renderer
+#         thread, sessions touched from many RPCs at once), async stepping and GrpcVecEnv.
+# Any report fails the run (halt_on_error, no recovery). Suppressions live in
+# scripts/sanitizers/, each with the reason beside it.
+# Usage: scripts/sanitize.sh asan|tsan [build-dir]   (default: build-asan / build-tsan)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+kind="${1:?usage: scripts/sanitize.sh asan|tsan [build-dir]}"
+supp="$root/scripts/sanitizers"
+case "$kind" in
+  asan)
+    sanitize="address,undefined"
+    # The benchmarks add build time and no coverage.
+    targets=()
+    export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+    export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
+    export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+    ;;
+  tsan)
+    sanitize="thread"
+    targets=(--target service_test --target rl_test --target agent_env_test --target reach-server)
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+    ;;
+  *)
+    echo "usage: scripts/sanitize.sh asan|tsan [build-dir]" >&2
+    exit 2
+    ;;
+esac
+build="${2:-$root/build-$kind}"
+
+"$root/scripts/install-deps.sh"
+# -O1 -g1: reports with line numbers at a build time that fits CI on 2 cores.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON \
+  -DREACH_BUILD_BENCH=OFF -DREACH_SANITIZE="$sanitize" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1"
+cmake --build "$build" -j "${REACH_JOBS:-$(nproc)}" "${targets[@]}"
+if [ "$kind" = asan ]; then
+  ctest --test-dir "$build" --output-on-failure --timeout 1200
+else
+  "$build/bin/service_test"
+  "$build/bin/agent_env_test"
+  "$build/bin/rl_test" --gtest_filter='OverlappedCollection.*:Determinism.*'
+fi
+echo "sanitize.sh $kind: the suite passed with no reports"
