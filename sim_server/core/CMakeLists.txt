@@ -15,6 +15,6 @@ add_library(reach_sim STATIC
 target_include_directories(reach_sim PUBLIC include PRIVATE src)
 target_link_libraries(reach_sim
   PUBLIC reach_geometry reach_common
-  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp tinyxml)
 # Where robots/ lives in the source tree; REACH_ROBOTS_DIR in the environment overrides it.
 target_compile_definitions(reach_sim PRIVATE REACH_ROBOTS_DIR="${REACH_SOURCE_ROOT}/robots")

@@ -148,6 +148,18 @@ TEST(RobotModelErrors, BranchingMovingJoints) {
   expectParseError(xml, "not a serial chain");
 }
 
+// A joint that closes a loop (fuzz/corpus/urdf/loop_leak.urdf made urdfdom leak the ring of
+// links it had built): refused before urdfdom sees it.
+TEST(RobotModelErrors, LoopOrTwoParents) {
+  const std::string xml = readFile(testArmPath());
+  expectParseError(replaced(xml, "<parent link=\"link1\"/><child link=\"bracket\"/>",
+                            "<parent link=\"tip\"/><child link=\"bracket\"/>"),
+                   "loop");
+  expectParseError(replaced(xml, "<parent link=\"link2\"/><child link=\"tip\"/>",
+                            "<parent link=\"link2\"/><child link=\"link1\"/>"),
+                   "child of two joints");
+}
+
 TEST(RobotModelErrors, MissingToolFrame) {
   expectParseError(readFile(testArmPath()), "not found", "no_such_frame");
 }

@@ -1,9 +1,11 @@
 #include "reach/sim/robot_model.h"
 
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -228,9 +230,46 @@ struct Builder {
   }
 };
 
+// A URDF is a tree. urdfdom builds its links' parent and child pointers before it checks
+// that, and a joint that closes a loop leaves a ring of shared pointers it never frees (found
+// by fuzz/urdf_fuzz.cc); so the joints are checked here first. Names only: urdfdom reports
+// everything else.
+void checkJointTree(const std::string& urdf_xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(urdf_xml.c_str());
+  const TiXmlElement* robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
+  if (!robot) return;                            // urdfdom's error says what is wrong
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = j->FirstChildElement("parent");
+    const TiXmlElement* child = j->FirstChildElement("child");
+    const char* p = parent ? parent->Attribute("link") : nullptr;
+    const char* c = child ? child->Attribute("link") : nullptr;
+    if (!p || !c) continue;
+    const char* name = j->Attribute("name");
+    const std::string joint = name ? name : "?";
+    if (!parent_of.emplace(c, p).second) {
+      fail(source, "link '" + std::string(c) + "' is the child of two joints (joint '" + joint +
+                       "' is the second); a URDF is a tree");
+    }
+  }
+  // Walking up from any link must end at the root within as many steps as there are joints.
+  for (const auto& [link, ignored] : parent_of) {
+    std::string at = link;
+    for (std::size_t steps = 0; parent_of.count(at); ++steps) {
+      if (steps > parent_of.size()) {
+        fail(source, "the joints form a loop through link '" + link + "'; a URDF is a tree");
+      }
+      at = parent_of.at(at);
+    }
+  }
+}
+
 std::shared_ptr<const RobotModel> parseRobotModelFrom(const std::string& urdf_xml,
                                                       const std::string& tool_frame,
                                                       const std::string& source) {
+  checkJointTree(urdf_xml, source);
   const auto urdf = urdf::parseURDF(urdf_xml);
   if (!urdf) fail(source, "malformed URDF (urdfdom could not parse it)");
   Builder b;
