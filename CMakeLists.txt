@@ -28,6 +28,11 @@ if(REACH_SANITIZE)
   add_compile_options(-fsanitize=${REACH_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${REACH_SANITIZE})
+  # GCC 12's flow analysis under sanitizer instrumentation reports std::function inside
+  # std::regex as maybe uninitialised (a known false positive); the Release build keeps it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -24,6 +24,11 @@ void saveArchiveFile(const std::string& path, const ArchiveFormat& format,
 
 void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
                      const std::function<void(BinaryReader&)>& body) {
+  loadArchiveFile(path, format, [&](BinaryReader& r, std::uint32_t) { body(r); });
+}
+
+void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
+                     const std::function<void(BinaryReader&, std::uint32_t version)>& body) {
   const std::string prefix = std::string(format.kind) + " " + path + ": ";
   std::string bytes;
   try {
@@ -45,8 +50,7 @@ void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
       head.expectTag(format.magic);
       version = head.pod<std::uint32_t>();
     }
-    const bool old = format.oldest_unchecked > 0 && version >= format.oldest_unchecked &&
-                     version < format.version;
+    const bool old = format.unchecked_version > 0 && version == format.unchecked_version;
     if (version != format.version && !old) {
       throw fail("format version " + std::to_string(version) + ", this build reads " +
                  std::to_string(format.version));
@@ -60,7 +64,7 @@ void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
     BinaryReader r(std::move(bytes));
     r.expectTag(format.magic);
     r.pod<std::uint32_t>();
-    body(r);
+    body(r, version);
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     if (what.rfind(prefix, 0) == 0) throw;

@@ -160,6 +160,21 @@ TEST(Trainer, ResumedRunContinuesIdentically) {
   EXPECT_EQ(csvWithoutTimes(resumed.metrics_csv), csvWithoutTimes(whole.metrics_csv));
 }
 
+// Checkpoints cut a run into learn() calls; the run must not notice: one checkpoint at the end
+// or one every 40 episodes, the same agent bit for bit.
+TEST(Trainer, CheckpointingDoesNotChangeARun) {
+  testing::ToyProvider toys;
+  const auto run = [&](const char* every, const char* name) {
+    const std::string yaml = applyOverrides(kToyYaml, {std::string("checkpoint_every=") + every});
+    return train(parseExperimentConfig(yaml), yaml, toys, quiet(test::scratchPath(name)));
+  };
+  const TrainOutcome once = run("240", "ckpt_once");
+  const TrainOutcome often = run("40", "ckpt_often");
+  EXPECT_EQ(often.updates, once.updates);
+  EXPECT_EQ(often.agent->parameterVector(), once.agent->parameterVector());
+  EXPECT_EQ(csvWithoutTimes(often.metrics_csv), csvWithoutTimes(once.metrics_csv));
+}
+
 TEST(Trainer, InterruptWritesACheckpointToResumeFrom) {
   const ExperimentConfig c = parseExperimentConfig(kToyYaml);
   testing::ToyProvider toys;

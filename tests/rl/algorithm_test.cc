@@ -185,9 +185,13 @@ TEST(OverlappedCollection, StepErrorsReachTheCaller) {
   EXPECT_EQ(agent->envSteps(), 40);
 }
 
+// One-step episodes, as Reach's: the episode in flight at the save starts again from its seed
+// after the load, which is the episode the uninterrupted run goes on with. (An episode of
+// several steps would start again from its first step.)
 TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
   for (Algo algo : {Algo::kTd3, Algo::kDdpg, Algo::kSac}) {
     ToyArmConfig env_cfg;
+    env_cfg.max_steps = 1;
     auto c = toyConfig(env_cfg);
     c.learning_starts = 100;
     const std::string path = nn::test::tempPath("ckpt.bin");
@@ -195,7 +199,7 @@ TEST(Checkpoint, ResumedRunMatchesUninterruptedRun) {
     auto a = makeAgent(algo, c);
     a->learn(*env_a, 300);
     a->save(path, /*include_replay=*/true);
-    a->learn(*env_a, 300);
+    a->learn(*env_a, 300, nullptr, /*continue_episodes=*/true);
 
     auto env_b = makeEnv(env_cfg, 1, 5);
     auto b = makeAgent(algo, c);
@@ -226,13 +230,16 @@ TEST(Checkpoint, AgentFilesThatLieAreRefused) {
   Td3(c).save(path);
   Td3 agent(c);
   agent.load(path);
-  // A version-1 file (written before agent files had a checksum: the same bytes without the
-  // trailer) still loads.
+  // A version-1 file (written before agent files had a checksum and kept the collection's
+  // state: the same bytes without the trailer and, for an agent that never collected, the 8 + 4
+  // bytes before the replay flag) still loads.
   std::string bytes = nn::loadBytes(path);
   const std::size_t version_at = 4 + std::string("reach-rl-checkpoint").size();
   const std::uint32_t one = 1;
   std::memcpy(bytes.data() + version_at, &one, sizeof one);
-  nn::saveBytes(path, bytes.substr(0, bytes.size() - 8));
+  bytes.resize(bytes.size() - 8);
+  bytes.erase(bytes.size() - 1 - 12, 12);
+  nn::saveBytes(path, bytes);
   EXPECT_NO_THROW(agent.load(path));
   Td3(c).save(path);
   test::expectFilesThatLieRefused(path, "lies.bin", "agent file",

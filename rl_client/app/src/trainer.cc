@@ -176,13 +176,16 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
     cb.setMetrics(&csv, c.metrics_every, wall);
     if (progress) cb.setProgress(&*progress, c.totalEpisodes(), stages);
     cb.setLearningRateSchedule(c.hp.lr_final_fraction, stage.episodes);
+    // After the first call the same envs go on: the episodes in flight continue.
+    bool continuing = false;
     while (st.counters.stage_episodes < stage.episodes) {
       // Boundaries at multiples of checkpoint_every over the whole run.
       const std::int64_t next =
           (st.counters.episodes / c.checkpoint_every + 1) * c.checkpoint_every;
       cb.stopAtStageEpisodes(
           std::min(stage.episodes, st.counters.stage_episodes + (next - st.counters.episodes)));
-      agent->learn(*stage_envs->train, kUnboundedSteps, &cb);
+      agent->learn(*stage_envs->train, kUnboundedSteps, &cb, continuing);
+      continuing = true;
       checkpoint();
       if (cb.interrupted()) {
         interrupted = true;

@@ -10,9 +10,10 @@
 namespace reach::rl {
 namespace {
 
-// Version 2: the archive ends in a checksum (a damaged file is refused, not loaded); version 1
-// files, the same without it, still load.
-constexpr nn::ArchiveFormat kAgentFile{"agent file", "reach-rl-checkpoint", 2, 1};
+// Version 3: the archive ends in a checksum (a damaged file is refused, not loaded) and keeps
+// the collection's state (the vector steps taken, the seeds of the episodes in flight and of
+// the next ones). Version 1 files (neither) still load; version 2 was never released.
+constexpr nn::ArchiveFormat kAgentFile{"agent file", "reach-rl-checkpoint", 3, 1};
 constexpr std::uint64_t kEvalStream = 2;
 
 TransitionDims dimsOf(const OffPolicyConfig& c) {
@@ -195,7 +196,7 @@ void OffPolicyAgent::refineActions(const GoalObservationBatch& obs, MatR& action
 }
 
 void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
-                           TrainingCallback* callback) {
+                           TrainingCallback* callback, bool continue_episodes) {
   const EnvSpec spec = env.spec();
   if (spec.obs_dim != config_.obs_dim || spec.goal_dim != config_.goal_dim ||
       spec.action_dim != config_.action_dim || spec.pixel_bytes != config_.pixel_bytes) {
@@ -203,23 +204,44 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
   }
   const int n = env.numEnvs();
   env.setRewardFunction(sampler_.reward());
-  GoalObservationBatch obs;
-  obs.resize(spec, n);
   StepBatch step;
   step.resize(spec, n);
-  std::vector<EpisodeBuffer> episodes(n, EpisodeBuffer(dimsOf(config_), spec.max_episode_steps));
-  std::vector<double> returns(n, 0.0);
   std::vector<std::uint8_t> mask(n, 1);
-  std::vector<std::optional<std::uint64_t>> seeds(n);
-  for (auto& s : seeds) s = rng_.next();
-  env.reset(mask, seeds, obs);
+  std::vector<std::optional<std::uint64_t>> reset_seeds(n);
+  const bool continuing =
+      continue_episodes && in_flight_ && static_cast<int>(in_flight_->returns.size()) == n;
+  if (!continuing) {
+    // From a file: the episodes in flight at the checkpoint start again from their seeds.
+    const bool resumed = saved_seeds_.size() == 2 * static_cast<std::size_t>(n);
+    in_flight_.emplace();
+    InFlight& f = *in_flight_;
+    f.obs.resize(spec, n);
+    f.episodes.assign(n, EpisodeBuffer(dimsOf(config_), spec.max_episode_steps));
+    f.returns.assign(n, 0.0);
+    f.current.resize(n);
+    f.next.resize(n);
+    for (int i = 0; i < n; ++i) {
+      f.current[i] = resumed ? saved_seeds_[i] : rng_.next();
+      f.next[i] = resumed ? saved_seeds_[n + i] : rng_.next();
+      reset_seeds[i] = f.current[i];
+    }
+    saved_seeds_.clear();
+    env.reset(mask, reset_seeds, f.obs);
+  }
+  // The state lives in the agent between calls; the loop works on it in place.
+  GoalObservationBatch& obs = in_flight_->obs;
+  std::vector<EpisodeBuffer>& episodes = in_flight_->episodes;
+  std::vector<double>& returns = in_flight_->returns;
+  std::vector<std::uint64_t>& current = in_flight_->current;
+  std::vector<std::uint64_t>& next = in_flight_->next;
   MatR actions(config_.action_dim, n);
   // Overlapped, the training round of a vector step runs while the env simulates it, on the
   // replay as it was before the step: same arithmetic whatever the timing, so still seeded.
   std::optional<AsyncStepper> stepper;
   if (config_.overlap_collection) stepper.emplace(env);
   const std::int64_t target = env_steps_ + total_env_steps;
-  for (std::int64_t vec_step = 1; env_steps_ < target; ++vec_step) {
+  while (env_steps_ < target) {
+    const std::int64_t vec_step = ++vec_steps_;
     if (env_steps_ < config_.learning_starts) {
       randomActions(actions);
     } else {
@@ -228,6 +250,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     }
     const bool train_now =
         env_steps_ + n > config_.learning_starts && vec_step % config_.train_freq == 0;
+    env.setNextResetSeeds(next);
     if (stepper) {
       stepper->start(actions, step);
       if (train_now) train(config_.gradient_steps);
@@ -242,7 +265,6 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
         returns[i] = 0.0;
         mask[i] = 1;
         any_done = true;
-        seeds[i] = rng_.next();
         continue;
       }
       const bool done = step.terminated[i] || step.truncated[i];
@@ -261,14 +283,21 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
                                    returns[i]};
       episodes[i].clear();
       returns[i] = 0.0;
-      seeds[i] = rng_.next();
       if (callback) callback->onEpisodeEnd(*this, summary);
     }
     obs.observation = step.obs.observation;
     obs.achieved_goal = step.obs.achieved_goal;
     obs.desired_goal = step.obs.desired_goal;
     obs.pixels = step.obs.pixels;
-    if (any_done) env.reset(mask, seeds, obs);
+    if (any_done) {
+      for (int i = 0; i < n; ++i) reset_seeds[i] = next[i];
+      env.reset(mask, reset_seeds, obs);
+      for (int i = 0; i < n; ++i) {
+        if (!mask[i]) continue;
+        current[i] = next[i];
+        next[i] = rng_.next();
+      }
+    }
     env_steps_ += n;
     if (!stepper && train_now) train(config_.gradient_steps);
     if (callback && !callback->onStep(*this)) break;
@@ -347,13 +376,24 @@ void OffPolicyAgent::save(const std::string& path, bool include_replay) const {
     obs_norm_.save(w);
     goal_norm_.save(w);
     saveModel(w);
+    w.pod(vec_steps_);
+    // The seeds of the episodes in flight and of the ones after them, for a resume.
+    const std::uint32_t envs = in_flight_ ? static_cast<std::uint32_t>(in_flight_->current.size())
+                                          : static_cast<std::uint32_t>(saved_seeds_.size() / 2);
+    w.pod(envs);
+    for (std::uint32_t i = 0; i < envs; ++i) {
+      w.pod(in_flight_ ? in_flight_->current[i] : saved_seeds_[i]);
+    }
+    for (std::uint32_t i = 0; i < envs; ++i) {
+      w.pod(in_flight_ ? in_flight_->next[i] : saved_seeds_[envs + i]);
+    }
     w.pod(static_cast<std::uint8_t>(include_replay));
     if (include_replay) replay_.save(w);
   });
 }
 
 void OffPolicyAgent::load(const std::string& path) {
-  nn::loadArchiveFile(path, kAgentFile, [&](nn::BinaryReader& r) {
+  nn::loadArchiveFile(path, kAgentFile, [&](nn::BinaryReader& r, std::uint32_t version) {
     r.expectTag(name_);
     if (r.pod<int>() != config_.obs_dim || r.pod<int>() != config_.goal_dim ||
         r.pod<int>() != config_.action_dim) {
@@ -370,6 +410,16 @@ void OffPolicyAgent::load(const std::string& path) {
     obs_norm_.load(r);
     goal_norm_.load(r);
     loadModel(r);
+    vec_steps_ = 0;
+    in_flight_.reset();
+    saved_seeds_.clear();
+    if (version >= 3) {
+      vec_steps_ = r.pod<std::int64_t>();
+      const auto envs = r.pod<std::uint32_t>();
+      if (envs > 1u << 16) throw std::runtime_error("environment count out of range");
+      saved_seeds_.resize(2 * static_cast<std::size_t>(envs));
+      for (auto& seed : saved_seeds_) seed = r.pod<std::uint64_t>();
+    }
     if (r.pod<std::uint8_t>()) replay_.load(r);
     if (!r.atEnd()) throw std::runtime_error("trailing bytes after the agent");
   });

@@ -70,6 +70,7 @@ struct GrpcVecEnv::Impl final : SessionUser {
   std::vector<std::uint8_t> dropped;
   std::vector<Target> episode_targets;
   std::deque<Target> queued_targets;
+  std::vector<std::uint64_t> next_reset_seeds;  // for the next step's folded resets only
   std::optional<BaseExclusion> base_exclusion;
   std::optional<vision::CylinderGeometry> cylinder;
   std::array<double, kArmJoints> joint_targets{};
@@ -257,7 +258,10 @@ void GrpcVecEnv::Impl::addSteps(const rl::ConstMatRef<rl::Real>& actions) {
     action_space.toJointTargets(normalised, joint_targets);
     e.prefetched = false;  // stepped without a reset: the prefetched episode is under way
     const bool reset_after = foldable(e);
-    if (reset_after) prepareReset(i, std::nullopt);
+    if (reset_after) {
+      prepareReset(i, next_reset_seeds.empty() ? std::nullopt
+                                               : std::optional<std::uint64_t>(next_reset_seeds[i]));
+    }
     addItem(i, false, true, reset_after);
   }
 }
@@ -347,6 +351,7 @@ void GrpcVecEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& o
   std::fill(m.dropped.begin(), m.dropped.end(), 0);
   m.pool->begin();
   m.addSteps(actions);
+  m.next_reset_seeds.clear();
   ++m.stats.steps;
   const ServerPool::Failed failed = m.pool->call();
   m.pool->forEachResult(
@@ -357,6 +362,13 @@ void GrpcVecEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& o
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (m.recreated[i] || m.envs[i].lost) m.reportDropped(i, out);
   }
+}
+
+void GrpcVecEnv::setNextResetSeeds(std::span<const std::uint64_t> seeds) {
+  if (static_cast<int>(seeds.size()) != impl_->config.num_envs) {
+    throw std::invalid_argument("GrpcVecEnv::setNextResetSeeds: one seed per env");
+  }
+  impl_->next_reset_seeds.assign(seeds.begin(), seeds.end());
 }
 
 void GrpcVecEnv::setRewardFunction(const rl::RewardFunction& reward) {

@@ -15,9 +15,9 @@ struct ArchiveFormat {
   const char* kind;   // for messages: "CNN model", "agent file"
   const char* magic;  // the archive's first tag
   std::uint32_t version;
-  // Older versions still read, from files written before the format had its checksum (the
-  // same layout without the trailer); 0: only `version`.
-  std::uint32_t oldest_unchecked = 0;
+  // An older version still read, from files written before the format had its checksum (no
+  // trailer; the body is told the version); 0: none.
+  std::uint32_t unchecked_version = 0;
 };
 
 void saveArchiveFile(const std::string& path, const ArchiveFormat& format,
@@ -26,5 +26,8 @@ void saveArchiveFile(const std::string& path, const ArchiveFormat& format,
 // body's included, is a std::runtime_error "KIND PATH: what is wrong".
 void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
                      const std::function<void(BinaryReader&)>& body);
+// The same, body also given the file's version (format.version or format.unchecked_version).
+void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
+                     const std::function<void(BinaryReader&, std::uint32_t version)>& body);
 
 }  // namespace reach::nn

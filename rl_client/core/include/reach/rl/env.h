@@ -98,6 +98,11 @@ class VecGoalEnv {
   virtual void step(const ConstMatRef<Real>& actions, StepBatch& out) = 0;
   virtual void setRewardFunction(const RewardFunction& reward) = 0;
   virtual const RewardFunction& rewardFunction() const = 0;
+  // The seeds the caller will reset finished environments with after the next step() (one
+  // per env), for an env that starts the next episodes within the step (GrpcVecEnv folds the
+  // resets into the step's call): it must start them from these seeds, as reset() would. They
+  // apply to that one step only.
+  virtual void setNextResetSeeds(std::span<const std::uint64_t> /*seeds*/) {}
 };
 
 // The base of wrappers that change part of an env (its observation, its actions): whatever
@@ -119,6 +124,9 @@ class VecEnvWrapper : public VecGoalEnv {
     inner_->setRewardFunction(reward);
   }
   const RewardFunction& rewardFunction() const override { return inner_->rewardFunction(); }
+  void setNextResetSeeds(std::span<const std::uint64_t> seeds) override {
+    inner_->setNextResetSeeds(seeds);
+  }
   VecGoalEnv& inner() { return *inner_; }
 
  protected:

@@ -120,7 +120,14 @@ class OffPolicyAgent {
 
   // Collects total_env_steps more environment steps (counted over all envs), training as
   // configured. Every reset is seeded from the agent's RNG, so a run is reproducible.
-  void learn(VecGoalEnv& env, std::int64_t total_env_steps, TrainingCallback* callback = nullptr);
+  // continue_episodes: env is the one the previous call collected on and nothing has touched
+  // it since; its episodes in flight go on where that call stopped instead of being reset, so
+  // a run cut into calls (at checkpoints) is the run made in one. After load() the first call
+  // starts the episodes that were in flight at the save again, from their seeds: a resumed
+  // run of one-step episodes is the uninterrupted one (longer episodes restart from their
+  // first step).
+  void learn(VecGoalEnv& env, std::int64_t total_env_steps, TrainingCallback* callback = nullptr,
+             bool continue_episodes = false);
   // Actions (action_dim x N) for observations of N envs; exploration unless deterministic.
   void act(const GoalObservationBatch& obs, bool deterministic, MatR& actions);
   // Deterministic actions refined on the replay's local model (config.refine; no-op when off).
@@ -233,6 +240,20 @@ class OffPolicyAgent {
   MatR refined_;  // exploreRefined's deterministic actions
   Rng eval_rng_;
   std::int64_t env_steps_ = 0;
+  // Collection across learn() calls (continue_episodes): the episodes in flight where the last
+  // call stopped (observations, the steps so far), the seed each started from and the seed of
+  // the episode after it (drawn when it starts, so an env can start it within the step).
+  struct InFlight {
+    GoalObservationBatch obs;
+    std::vector<EpisodeBuffer> episodes;
+    std::vector<double> returns;
+    std::vector<std::uint64_t> current, next;
+  };
+  std::optional<InFlight> in_flight_;
+  // From a loaded file: current then next seeds, for the first learn() call (a resume: the
+  // episodes in flight at the checkpoint start again from their seeds).
+  std::vector<std::uint64_t> saved_seeds_;
+  std::int64_t vec_steps_ = 0;  // the phase of train_freq
 };
 
 }  // namespace reach::rl

@@ -41,6 +41,9 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   void step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) override;
   void setRewardFunction(const rl::RewardFunction& reward) override;
   const rl::RewardFunction& rewardFunction() const override;
+  // The resets folded into the next step() start from these seeds (without: from the config
+  // seed, the env index and the episode count).
+  void setNextResetSeeds(std::span<const std::uint64_t> seeds) override;
 
   // Per env, from the last step(): 1 if that env's episode was dropped.
   std::span<const std::uint8_t> dropped() const;
