@@ -35,7 +35,7 @@ fingerprint() {
   local ckpt="$1/checkpoint"
   local agent_file
   agent_file=$(sed -n 's/.*"name": "\(agent-[0-9]*\.bin\)".*/\1/p' "$ckpt/MANIFEST.json")
-  { md5sum <"$ckpt/$agent_file"; cut -d, -f1-6 "$1/metrics.csv" | md5sum; } | tr -d ' -\n'
+  { md5sum <"$ckpt/$agent_file"; cut -d, -f1-6 "$1/metrics.csv" | md5sum; } | tr -d ' \n-'
 }
 episodesOf() { sed -n 's/.*"episodes": \([0-9]*\).*/\1/p' "$1/checkpoint/MANIFEST.json" 2>/dev/null || echo 0; }
 
