@@ -45,8 +45,10 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   best_a_.resize(action_dim);
   delta_.resize(action_dim);
   coeff_.resize(goal_dim);
-  normal_ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(p);
-  jjt_ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(goal_dim);
+  // Sized by factorising an identity of each size: LDLT(size) leaves its status unset, and
+  // moving such an LDLT reads it (UBSan: an invalid ComputationInfo).
+  normal_ldlt_.compute(Eigen::MatrixXd::Identity(p, p));
+  jjt_ldlt_.compute(Eigen::MatrixXd::Identity(goal_dim, goal_dim));
 }
 
 namespace {
