@@ -24,10 +24,10 @@ done
 agent="$build/bin/reach-agent"
 work="$(mktemp -d /tmp/reach-drills.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
-train() {  # out-dir, then extra flags
+train() {  # out-dir, then extra flags; exec: in a background subshell $! is the trainer itself
   local out="$1"
   shift
-  "$agent" train --config "$root/rl_client/experiments/default.yaml" --episodes "$episodes" \
+  exec "$agent" train --config "$root/rl_client/experiments/default.yaml" --episodes "$episodes" \
     --set checkpoint_every="$every" --skip-eval --out "$out" "$@"
 }
 # What must be identical: the final agent and the metrics without their wall-clock column.
@@ -40,7 +40,7 @@ fingerprint() {
 episodesOf() { sed -n 's/.*"episodes": \([0-9]*\).*/\1/p' "$1/checkpoint/MANIFEST.json" 2>/dev/null || echo 0; }
 
 start=$SECONDS
-train "$work/reference" >"$work/reference.log" 2>&1
+(train "$work/reference") >"$work/reference.log" 2>&1
 reference=$(fingerprint "$work/reference")
 ref_time=$((SECONDS - start))
 echo "reference run: $episodes episodes, checkpoint every $every, ${ref_time} s"
@@ -52,7 +52,7 @@ for d in $(seq 1 "$drills"); do
     before=$(episodesOf "$out")
     flags=()
     [ -f "$out/checkpoint/MANIFEST.json" ] && flags=(--resume)
-    train "$out" "${flags[@]}" >>"$out.log" 2>&1 &
+    (train "$out" "${flags[@]}") >>"$out.log" 2>&1 &
     pid=$!
     # Kill at a random moment of the first 3/4 of a run; some land inside a checkpoint write.
     sleep "$(awk -v s=$RANDOM -v t="$ref_time" 'BEGIN { srand(s); printf "%.2f", 0.5 + rand() * t * 0.75 }')"
@@ -67,7 +67,11 @@ for d in $(seq 1 "$drills"); do
       fi
       continue
     fi
-    wait "$pid"
+    if ! wait "$pid"; then
+      echo "drill $d: the run failed; its log:" >&2
+      tail -n 5 "$out.log" >&2
+      exit 1
+    fi
     break
   done
   if [ "$(fingerprint "$out")" = "$reference" ]; then
