@@ -8,3 +8,6 @@ endif()
 add_executable(reach-bench-service service_bench.cc alloc_counter.cc)
 target_link_libraries(reach-bench-service PRIVATE
   reach_service reach_test_server reach_proto reach_common gRPC::grpc++ benchmark::benchmark)
+# reach-soak (scripts/soak.sh): many clients for minutes, per-minute latency and server memory.
+add_executable(reach-soak soak.cc)
+target_link_libraries(reach-soak PRIVATE reach_test_server reach_proto reach_common gRPC::grpc++)
