@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "frame_recorder.h"
 #include "archive_file_checks.h"
+#include "frame_recorder.h"
 #include "reach/vision/cnn_extractor.h"
 #include "reach/vision/cnn_training.h"
 #include "reach/vision/extraction_report.h"
