@@ -131,8 +131,11 @@ TEST(PixelActor, SymmetricCriticsLearnFromFramesToo) {
   EXPECT_GE(after.success_rate, 0.5);  // 0.845 on this seed
 }
 
+// One-step episodes: the episode in flight at the save starts again from its seed after the
+// load, which is the one the uninterrupted run goes on with (Checkpoint.ResumedRunMatches...).
 TEST(PixelActor, CheckpointWithFramesResumesExactly) {
   ToyArmConfig env_cfg;
+  env_cfg.max_steps = 1;
   for (bool symmetric : {false, true}) {
     OffPolicyConfig c = pixelConfig(env_cfg);
     c.learning_starts = 100;
@@ -142,7 +145,7 @@ TEST(PixelActor, CheckpointWithFramesResumesExactly) {
     Sac a(c);
     a.learn(*env_a, 300);
     a.save(path, /*include_replay=*/true);
-    a.learn(*env_a, 300);
+    a.learn(*env_a, 300, nullptr, /*continue_episodes=*/true);
 
     auto env_b = makeEnv(env_cfg, 1, 5);
     Sac b(c);
