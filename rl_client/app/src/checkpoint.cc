@@ -4,11 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "reach/common/atomic_file.h"
 #include "reach/common/checksum.h"
+#include "reach/nn/binary_io.h"
 
 namespace fs = std::filesystem;
 
@@ -19,14 +20,6 @@ constexpr const char* kManifest = "MANIFEST.json";
 constexpr const char* kFormat = "reach-agent-checkpoint";
 // Version 2 keeps each file's checksum; version 1 manifests (sizes only) still load.
 constexpr int kVersion = 2;
-
-std::string readWhole(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error("checkpoint file missing: " + p.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string generationName(const char* stem, int generation, const char* ext) {
   char buf[64];
@@ -78,11 +71,13 @@ CheckpointFiles CheckpointDir::write(std::int64_t episodes, int stage,
   m["generation"] = f.generation;
   m["episodes"] = episodes;
   m["stage"] = stage;
-  for (const auto& [key, path] : {std::pair<const char*, const std::string&>{"agent", f.agent},
-                                  {"state", f.state},
-                                  {"config", f.config}}) {
-    // Read back from the disk: the sum is of what a resume will read.
-    const std::string bytes = readWhole(path);
+  // The agent file is read back (save_agent wrote it); the others are the bytes just written.
+  const std::string agent_bytes = nn::loadBytes(f.agent);
+  for (const auto& [key, path, bytes] :
+       {std::tuple<const char*, const std::string&, const std::string&>{"agent", f.agent,
+                                                                        agent_bytes},
+        {"state", f.state, state_bytes},
+        {"config", f.config, config_yaml}}) {
     m["files"][key] = {{"name", fs::path(path).filename().string()},
                        {"bytes", bytes.size()},
                        {"fnv1a64", checksumHex(fnv1a64(bytes))}};
@@ -138,7 +133,7 @@ CheckpointFiles fromManifest(const fs::path& d, const nlohmann::json& m) {
       throw std::runtime_error("checkpoint file missing or of the wrong size: " + p.string());
     }
     if (entry.contains("fnv1a64") &&
-        checksumHex(fnv1a64(readWhole(p))) != entry.at("fnv1a64").get<std::string>()) {
+        checksumHex(fnv1a64(nn::loadBytes(p.string()))) != entry.at("fnv1a64").get<std::string>()) {
       throw std::runtime_error(
           "checkpoint file damaged (its checksum does not match the "
           "manifest's): " +
