@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package Reach needs to build, test and run (idempotent).
 # Used by the README, .ci/run and the Dockerfiles. Run as root (or with sudo).
+# --browser also installs what the browser tests of reach-web need (Chromium, Node.js).
 set -euo pipefail
 
 BUILD_PACKAGES=(
@@ -10,7 +11,12 @@ BUILD_PACKAGES=(
   libpng-dev libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
+  libcpp-httplib-dev libssl-dev
 )
+if [ "${1:-}" = "--browser" ]; then
+  BUILD_PACKAGES+=(chromium)
+  command -v npm >/dev/null || BUILD_PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${BUILD_PACKAGES[@]}"; do

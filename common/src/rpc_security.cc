@@ -73,4 +73,8 @@ std::string loadToken(const std::string& token_file) {
   return std::string(token);
 }
 
+bool isLoopbackHost(std::string_view host) {
+  return host == "localhost" || host == "[::1]" || host == "::1" || host.starts_with("127.");
+}
+
 }  // namespace reach::rpc

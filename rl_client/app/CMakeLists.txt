@@ -18,8 +18,10 @@ add_library(reach_agent_app STATIC
   src/progress.cc
   src/report.cc
   src/run_lock.cc
+  src/run_status.cc
   src/trainer.cc
-  src/training_metrics.cc)
+  src/training_metrics.cc
+  src/watched_episode.cc)
 target_include_directories(reach_agent_app PUBLIC include)
 target_link_libraries(reach_agent_app
   PUBLIC reach_rl reach_common reach_vision

@@ -17,7 +17,8 @@ add_executable(service_test
   session_manager_test.cc
   spec_session_test.cc
   target_views_test.cc
-  test_client.cc)
+  test_client.cc
+  trajectory_rpc_test.cc)
 # session_manager_test is white-box: it reaches the service's private headers.
 target_include_directories(service_test PRIVATE ${REACH_SOURCE_ROOT}/sim_server/service/src)
 target_link_libraries(service_test PRIVATE

@@ -106,7 +106,9 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   return rep;
 }
 
-EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions o) {
+CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
+                                    std::optional<int> refine_iterations,
+                                    std::string latent_model) {
   const auto located = CheckpointDir::locate(dir);
   if (!located) throw std::runtime_error("no checkpoint (MANIFEST.json) in " + dir);
   const auto files = CheckpointDir(*located).latest();
@@ -114,27 +116,40 @@ EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOpt
   const std::string yaml = nn::loadBytes(files->config);
   // The override goes through the parser like --set, so the config checks still apply.
   std::vector<std::string> sets;
-  if (o.refine_iterations) {
-    sets.push_back("hyperparameters.refine_iterations=" + std::to_string(*o.refine_iterations));
+  if (refine_iterations) {
+    sets.push_back("hyperparameters.refine_iterations=" + std::to_string(*refine_iterations));
     // An evaluation does not explore: refined exploration must not veto the policy alone.
-    if (*o.refine_iterations == 0) sets.push_back("hyperparameters.refine_explore_fraction=0");
+    if (*refine_iterations == 0) sets.push_back("hyperparameters.refine_explore_fraction=0");
   }
-  const ExperimentConfig c = parseExperimentConfig(yaml, sets);
-  const std::string space = agentSpaceForStage(c, files->stage);
+  CheckpointAgent a;
+  a.config = parseExperimentConfig(yaml, sets);
+  a.space = agentSpaceForStage(a.config, files->stage);
+  a.episodes = files->episodes;
+  a.run_dir = fs::path(*located).parent_path().string();
+  a.latent_model = std::move(latent_model);
+  if (a.config.observation.latent() && a.latent_model.empty()) {
+    a.latent_model = latentModelOf(a.run_dir);
+  }
   // The spec comes from an env of the final space; the agent's state from the checkpoint.
-  const fs::path run_dir = fs::path(*located).parent_path();
-  if (c.observation.latent() && o.latent_model.empty()) {
-    o.latent_model = latentModelOf(run_dir.string());
-  }
-  EnvRequest r{space, space, 1, c.evaluation.seed};
-  requestCameraObservation(c, o.latent_model, r);
-  auto probe = envs.makeEnv(c, r);
-  auto agent = makeAgent(c, probe->spec(), envs.goalOffsetInObs(), c.curriculum.start);
+  auto probe = envs.makeEnv(a.config, a.envRequest());
+  a.agent = makeAgent(a.config, probe->spec(), envs.goalOffsetInObs(), a.config.curriculum.start);
   probe.reset();
-  agent->load(files->agent);
-  if (o.out_dir.empty()) o.out_dir = (run_dir / "eval").string();
-  if (o.metrics_csv.empty()) o.metrics_csv = metricsCsvOf(run_dir.string());
-  return evaluateAgent(*agent, c, space, files->episodes, envs, o);
+  a.agent->load(files->agent);
+  return a;
+}
+
+EnvRequest CheckpointAgent::envRequest() const {
+  EnvRequest r{space, space, 1, config.evaluation.seed};
+  requestCameraObservation(config, latent_model, r);
+  return r;
+}
+
+EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions o) {
+  CheckpointAgent a = loadCheckpointAgent(dir, envs, o.refine_iterations, o.latent_model);
+  o.latent_model = a.latent_model;
+  if (o.out_dir.empty()) o.out_dir = (fs::path(a.run_dir) / "eval").string();
+  if (o.metrics_csv.empty()) o.metrics_csv = metricsCsvOf(a.run_dir);
+  return evaluateAgent(*a.agent, a.config, a.space, a.episodes, envs, o);
 }
 
 }  // namespace reach::agent

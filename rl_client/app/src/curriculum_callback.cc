@@ -29,9 +29,10 @@ void CurriculumCallback::setMetrics(MetricsCsv* csv, std::int64_t every,
   wall_time_ = std::move(wall_time);
 }
 
-void CurriculumCallback::setProgress(ProgressDisplay* progress, std::int64_t total_episodes,
-                                     int stages) {
+void CurriculumCallback::setProgress(ProgressDisplay* progress, RunStatusFile* status,
+                                     std::int64_t total_episodes, int stages) {
   progress_ = progress;
+  status_ = status;
   total_episodes_ = total_episodes;
   stages_ = stages;
 }
@@ -83,7 +84,11 @@ bool CurriculumCallback::onStep(rl::OffPolicyAgent& agent) {
         std::min(1.0, static_cast<double>(counters_.stage_episodes) / lr_stage_episodes_);
     agent.setLearningRateScale(1.0 - (1.0 - lr_final_fraction_) * done);
   }
-  if (progress_) progress_->update(progressInfo());
+  if (progress_ || status_) {
+    const ProgressInfo info = progressInfo();
+    if (progress_) progress_->update(info);
+    if (status_) status_->update(info, wall_time_ ? wall_time_() : 0.0);
+  }
   return counters_.stage_episodes < stop_at_ && !interrupted();
 }
 

@@ -156,6 +156,9 @@ std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::s
   return reach::agent::applyOverrides(yaml, sets);
 }
 
+int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string& out,
+                     const reach::agent::RunFolderLock& lock, reach::agent::RunStatusFile& status);
+
 int runTrain(const TrainArgs& t, const CommonArgs& c) {
   using namespace reach::agent;
   if (t.config.empty() && !t.resume) throw std::runtime_error("train: --config is required");
@@ -166,8 +169,21 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   }
   // Before anything slow: a second trainer on this folder is refused at once.
   const RunFolderLock lock(out);
+  RunStatusFile status(out);
+  try {
+    return trainAndEvaluate(t, c, out, lock, status);
+  } catch (const std::exception& e) {
+    status.finish("failed", e.what());
+    throw;
+  }
+}
+
+int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string& out,
+                     const reach::agent::RunFolderLock& lock, reach::agent::RunStatusFile& status) {
+  using namespace reach::agent;
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
+  status.setExperiment(config.name);
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kTraining)));
   ReachEnvProvider envs(servers.addresses, c.security);
   TrainOptions o;
@@ -176,6 +192,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   o.lock = &lock;
   o.interactive_progress = isatty(fileno(stderr)) != 0;
   o.interrupt = &g_interrupt;
+  o.status = &status;
   std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),
                algorithmName(config.algorithm), static_cast<long long>(config.totalEpisodes()),
                out.c_str());
@@ -188,9 +205,14 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
                r.wall_time_s, r.session_time_s, r.final_threshold, r.checkpoint_dir.c_str());
   if (!r.completed) {
     std::fprintf(stderr, "reach-agent: continue with --resume --out %s\n", out.c_str());
+    status.finish("interrupted");
     return 130;
   }
-  if (t.skip_eval) return 0;
+  if (t.skip_eval) {
+    status.finish("finished");
+    return 0;
+  }
+  status.finish("evaluating");
   EvalOptions e;
   e.out_dir = (std::filesystem::path(out) / "eval").string();
   e.metrics_csv = r.metrics_csv;
@@ -198,6 +220,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
   e.seed = std::nullopt;
   if (config.observation.latent()) e.latent_model = latentModelOf(out);
   printReport(evaluateAgent(*r.agent, config, r.agent_space, r.episodes, envs, e));
+  status.finish("finished");
   return 0;
 }
 

@@ -30,6 +30,7 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
   g.fold_resets = fold_resets;
   g.frames = r.frames || !r.latent_model.empty() || r.pixel_downsample > 0;
+  g.trajectory_rate_hz = r.trajectory_rate_hz;
   // Lost servers, reconnects, fail-overs and dropped episodes: the user must see them.
   g.log = [](const std::string& message) {
     std::fprintf(stderr, "reach-agent: %s\n", message.c_str());
@@ -81,6 +82,9 @@ TargetedEnv ReachEnvProvider::makeTargetedEnv(const ExperimentConfig& c, const E
     t.frame = [raw](int i) -> const vision::Frame& { return raw->frame(i); };
     t.background = [raw] { return raw->backgroundFrame(); };
     t.geometry = raw->cylinderGeometry();
+  }
+  if (r.trajectory_rate_hz > 0.0) {
+    t.trajectory = [raw](int i) { return raw->trajectory(i); };
   }
   return t;
 }

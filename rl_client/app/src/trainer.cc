@@ -174,7 +174,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
                           st.counters, rolling);
     cb.setInterrupt(o.interrupt);
     cb.setMetrics(&csv, c.metrics_every, wall);
-    if (progress) cb.setProgress(&*progress, c.totalEpisodes(), stages);
+    cb.setProgress(progress ? &*progress : nullptr, o.status, c.totalEpisodes(), stages);
     cb.setLearningRateSchedule(c.hp.lr_final_fraction, stage.episodes);
     // After the first call the same envs go on: the episodes in flight continue.
     bool continuing = false;
@@ -193,6 +193,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
       }
     }
     if (progress) progress->finish(cb.progressInfo());
+    if (o.status) o.status->update(cb.progressInfo(), wall(), true);
   }
   out.completed = !interrupted;
   out.episodes = st.counters.episodes;

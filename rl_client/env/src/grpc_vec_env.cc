@@ -52,9 +52,25 @@ struct EnvState {
   std::uint64_t episodes = 0;     // episodes started, for the derived episode seeds
   v1::ResetRequest reset;         // how the current episode was (or will be) reset
   Flat obs{};
-  vision::Frame frame;       // the episode's first camera frame (config.frames)
-  vision::Frame next_frame;  // with a prefetched reset: the next episode's
+  vision::Frame frame;                      // the episode's first camera frame (config.frames)
+  vision::Frame next_frame;                 // with a prefetched reset: the next episode's
+  std::vector<TrajectoryPoint> trajectory;  // of the last step (config.trajectory_rate_hz)
 };
+
+Target xyzOf(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+void trajectoryOf(const v1::StepResult& r, std::vector<TrajectoryPoint>& out) {
+  out.resize(static_cast<std::size_t>(r.trajectory_size()));
+  for (int k = 0; k < r.trajectory_size(); ++k) {
+    const v1::TrajectorySample& s = r.trajectory(k);
+    TrajectoryPoint& p = out[k];
+    p.t = s.t();
+    p.q.assign(s.joint_positions().begin(), s.joint_positions().end());
+    p.end_effector = xyzOf(s.end_effector());
+    p.cylinder = xyzOf(s.cylinder());
+    p.cylinder_axis = xyzOf(s.cylinder_axis());
+  }
+}
 
 }  // namespace
 
@@ -244,6 +260,7 @@ void GrpcVecEnv::Impl::fillItem(int i, v1::BatchItem& item, bool reset, bool exe
     ex->clear_joint_targets();
     for (double q : joint_targets) ex->add_joint_targets(q);
     ex->set_kind(v1::TARGET_KIND_ABSOLUTE);
+    ex->set_trajectory_rate_hz(config.trajectory_rate_hz);
   }
 }
 
@@ -269,6 +286,7 @@ void GrpcVecEnv::Impl::addSteps(const rl::ConstMatRef<rl::Real>& actions) {
 void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepBatch& out) {
   EnvState& e = envs[i];
   e.obs = flatOf(r.step().observation());
+  if (config.trajectory_rate_hz > 0.0) trajectoryOf(r.step(), e.trajectory);
   const double d = r.step().distance();
   const rl::RewardFunction& reward = config.reward;
   const bool success = d < reward.threshold;
@@ -386,6 +404,10 @@ std::span<const int> GrpcVecEnv::envServers() const { return impl_->pool->envSer
 std::vector<std::string> GrpcVecEnv::serverAddresses() const { return impl_->pool->addresses(); }
 const ActionSpace& GrpcVecEnv::actionSpace() const { return impl_->action_space; }
 const GrpcEnvStats& GrpcVecEnv::stats() const { return impl_->stats; }
+
+std::span<const TrajectoryPoint> GrpcVecEnv::trajectory(int i) const {
+  return impl_->envs.at(static_cast<std::size_t>(i)).trajectory;
+}
 
 const vision::Frame& GrpcVecEnv::frame(int i) const {
   if (!impl_->config.frames) throw std::logic_error("GrpcVecEnv: frames are off (config.frames)");

@@ -342,13 +342,47 @@ struct SimWorld::Impl {
 
   // Runs until settled or timeout; returns (steps, settled). Free motion needs only the
   // motor rows' residuals solved (free_solver_iterations); contacts get solver_iterations.
-  std::pair<std::uint32_t, bool> run() {
+  // Every `every` physics steps (0: never) a sample into `out`.
+  struct Recording {
+    int every = 0;
+    std::vector<TrajectorySample>* out = nullptr;
+  };
+
+  // Physics steps between trajectory samples for a rate (0: none); throws for a rate outside
+  // (0, physics rate] or one that would exceed kMaxTrajectorySamples.
+  int samplingInterval(double rate_hz) const {
+    if (rate_hz == 0.0) return 0;
+    const double physics_hz = 1.0 / dt;
+    if (!std::isfinite(rate_hz) || rate_hz < 0.0 || rate_hz > physics_hz)
+      invalid("trajectory_rate_hz must be in (0, " + std::to_string(physics_hz) +
+              "] (the session's physics rate), got " + std::to_string(rate_hz));
+    const int every = std::max(1, static_cast<int>(std::lround(physics_hz / rate_hz)));
+    if (max_steps / every + 2 > kMaxTrajectorySamples)
+      invalid("trajectory_rate_hz " + std::to_string(rate_hz) + " over a " +
+              std::to_string(max_steps * dt) + " s timeout gives more than " +
+              std::to_string(kMaxTrajectorySamples) + " samples; ask for a lower rate");
+    return every;
+  }
+
+  void sample(int step, std::vector<TrajectorySample>& out) const {
+    TrajectorySample& s = out.emplace_back();
+    s.t = step * dt;
+    s.q.resize(model->dof());
+    for (int i = 0; i < model->dof(); ++i) s.q[i] = arm->getJointPos(i);
+    s.end_effector = toolPoint();
+    const Eigen::Isometry3d pose = cylinderPose();
+    s.cylinder = pose.translation();
+    s.cylinder_axis = pose.linear().col(2);
+  }
+
+  std::pair<std::uint32_t, bool> run(const Recording& rec) {
     const PhysicsConfig& p = scene->physics;
     gatherTracked();
     monitor.start(tracked);
     servo->start(joint_targets);
     bool touching = false;
     near_table = true;  // the first step solves as if in contact: nothing is known yet
+    if (rec.out) sample(0, *rec.out);
     for (int step = 1; step <= max_steps; ++step) {
       world.getSolverInfo().m_numIterations =
           near_table ? p.solver_iterations : p.free_solver_iterations;
@@ -358,7 +392,9 @@ struct SimWorld::Impl {
       arm->forwardKinematics(scratch_rot, scratch_pos);
       touching = armTouchesTable();
       gatherTracked();
-      if (monitor.update(tracked)) return {static_cast<std::uint32_t>(step), true};
+      const bool stable = monitor.update(tracked);
+      if (rec.out && (stable || step == max_steps || step % rec.every == 0)) sample(step, *rec.out);
+      if (stable) return {static_cast<std::uint32_t>(step), true};
     }
     return {static_cast<std::uint32_t>(max_steps), false};
   }
@@ -421,7 +457,8 @@ Observation SimWorld::reset(const ResetSpec& spec) {
   return impl_->observe();
 }
 
-StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
+StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind,
+                             const ExecuteOptions& options) {
   Impl& w = *impl_;
   const int n = w.model->dof();
   if (!w.has_reset) throw SimError(SimError::Code::kFailedPrecondition, "execute before reset");
@@ -430,6 +467,7 @@ StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
             std::to_string(targets.size()));
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(targets[i])) invalid("joint target " + std::to_string(i) + " is not finite");
+  const int every = trajectoryInterval(options.trajectory_rate_hz);
 
   StepResult r;
   r.applied_targets.resize(n);
@@ -442,8 +480,10 @@ StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
     r.applied_targets[i] = applied;
     w.joint_targets[i] = applied;
   }
+  if (every > 0) r.trajectory.reserve(w.max_steps / every + 2);
+  const Impl::Recording rec{every, every > 0 ? &r.trajectory : nullptr};
   ++w.episode_step;
-  const auto [steps, settled] = w.run();
+  const auto [steps, settled] = w.run(rec);
   r.physics_steps = steps;
   r.settled = settled;
   r.sim_time_s = steps * w.dt;
@@ -455,6 +495,8 @@ StepResult SimWorld::execute(std::span<const double> targets, TargetKind kind) {
 }
 
 Observation SimWorld::observe() const { return impl_->observe(); }
+
+int SimWorld::trajectoryInterval(double rate_hz) const { return impl_->samplingInterval(rate_hz); }
 
 void SimWorld::visualShapes(std::vector<PosedShape>& out, bool with_target) const {
   const Impl& w = *impl_;

@@ -105,6 +105,11 @@ void fillSpec(const sim::RobotModel& model, const sim::SceneConfig& scene, const
   spec->set_max_sessions(static_cast<unsigned>(limits.max_sessions));
   spec->set_session_idle_timeout_s(limits.idle_timeout_s);
   spec->set_max_batch_items(static_cast<unsigned>(limits.max_batch_items));
+  toProto(Eigen::Vector3d(scene.world_from_base.translation()),
+          spec->mutable_robot_base_position());
+  const Eigen::Matrix3d r = scene.world_from_base.linear();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) spec->add_robot_base_rotation(r(i, j));
 }
 
 void toProto(const sim::Observation& in, v1::Observation* out) {
@@ -133,6 +138,14 @@ void toProto(const sim::StepResult& in, v1::StepResult* out) {
   out->set_physics_steps(in.physics_steps);
   for (int j : in.clamped_joints) out->add_clamped_joints(static_cast<unsigned>(j));
   out->mutable_applied_targets()->Assign(in.applied_targets.begin(), in.applied_targets.end());
+  for (const sim::TrajectorySample& s : in.trajectory) {
+    v1::TrajectorySample* o = out->add_trajectory();
+    o->set_t(s.t);
+    o->mutable_joint_positions()->Assign(s.q.begin(), s.q.end());
+    toProto(s.end_effector, o->mutable_end_effector());
+    toProto(s.cylinder, o->mutable_cylinder());
+    toProto(s.cylinder_axis, o->mutable_cylinder_axis());
+  }
 }
 
 void toProto(const sim::SessionOptions& in, v1::SessionOptions* out) {

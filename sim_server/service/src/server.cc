@@ -153,10 +153,6 @@ void applyTransportSettings(grpc::ServerBuilder& builder, std::size_t max_respon
 
 }  // namespace
 
-bool isLoopbackHost(std::string_view host) {
-  return host == "localhost" || host == "[::1]" || host == "::1" || host.starts_with("127.");
-}
-
 struct Server::Impl {
   std::unique_ptr<SimService> service;
   std::unique_ptr<TokenGuard> guard;  // in front of service when a token is set
@@ -172,7 +168,7 @@ Server::~Server() {
 
 std::unique_ptr<Server> Server::start(const ServerOptions& options) {
   const HostPort hp = splitListen(options.listen);
-  checkSecurity(options, isLoopbackHost(hp.host));
+  checkSecurity(options, rpc::isLoopbackHost(hp.host));
   auto scene = loadScene(options);
   auto model = sim::loadRobotModel(scene->robot_urdf, scene->tool_frame);
   auto impl = std::make_unique<Impl>();

@@ -62,11 +62,25 @@ grpc::Status notReset(const std::string& where) {
 std::string itemField(int i) { return "items[" + std::to_string(i) + "]"; }
 
 // What one batch item does, decided during validation.
+// The trajectory rate against the session's physics rate and timeout (they differ per session).
+grpc::Status checkTrajectory(const sim::SimWorld& world, const v1::ExecuteRequest& req,
+                             const std::string& field, sim::ExecuteOptions* out) {
+  try {
+    world.trajectoryInterval(req.trajectory_rate_hz());
+  } catch (const sim::SimError& e) {
+    const std::string name = field.empty() ? "" : field + ".";
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, name + e.what());
+  }
+  out->trajectory_rate_hz = req.trajectory_rate_hz();
+  return grpc::Status::OK;
+}
+
 struct BatchWork {
   std::shared_ptr<Session> session;
   sim::ResetSpec reset;
   sim::ResetSpec reset_after;
   sim::TargetKind kind = sim::TargetKind::kAbsolute;
+  sim::ExecuteOptions execute;
   CameraParams camera;
   grpc::Status status;
 };
@@ -205,8 +219,10 @@ grpc::Status SimService::Execute(grpc::ServerContext*, const v1::ExecuteRequest*
     if (auto st = impl_->lookup(req->session_id(), "", &session); !st.ok()) return st;
     std::lock_guard lock(session->mu);
     if (!session->world->hasReset()) return notReset("");
+    sim::ExecuteOptions options;
+    if (auto st = checkTrajectory(*session->world, *req, "", &options); !st.ok()) return st;
     const auto& t = req->joint_targets();
-    toProto(session->world->execute(std::span<const double>(t.data(), t.size()), kind),
+    toProto(session->world->execute(std::span<const double>(t.data(), t.size()), kind, options),
             resp->mutable_result());
     session->touch();
     return grpc::Status::OK;
@@ -322,6 +338,12 @@ grpc::Status SimService::Impl::validateBatch(const v1::BatchStepRequest& req,
     if (auto st = lookup(req.items(i).session_id(), itemField(i), &work[i].session); !st.ok()) {
       return st;
     }
+    if (!req.items(i).execute()) continue;
+    if (auto st = checkTrajectory(*work[i].session->world, req.items(i).execute_request(),
+                                  itemField(i) + ".execute_request", &work[i].execute);
+        !st.ok()) {
+      return st;
+    }
   }
   return grpc::Status::OK;
 }
@@ -333,7 +355,7 @@ void SimService::Impl::runItem(const v1::BatchItem& item, BatchWork& w,
     if (item.reset()) toProto(world.reset(w.reset), result->mutable_reset_observation());
     if (item.execute()) {
       const auto& t = item.execute_request().joint_targets();
-      toProto(world.execute(std::span<const double>(t.data(), t.size()), w.kind),
+      toProto(world.execute(std::span<const double>(t.data(), t.size()), w.kind, w.execute),
               result->mutable_step());
     }
     if (item.reset_after()) {

@@ -35,6 +35,9 @@ std::string readSecretFile(const std::string& path, std::string_view option);
 // characters other than printable ASCII without spaces (the HTTP/2 header value).
 std::string loadToken(const std::string& token_file);
 
+// True for localhost, 127.0.0.0/8 and ::1: the addresses a server may listen on by default.
+bool isLoopbackHost(std::string_view host);
+
 // Throws std::runtime_error (naming where it came from) unless token is acceptable.
 void checkToken(std::string_view token, std::string_view source);
 

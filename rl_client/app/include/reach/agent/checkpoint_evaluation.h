@@ -3,6 +3,7 @@
 // (eval.json, eval.md, eval_targets.png and, when the run's metrics CSV is there,
 // learning_curves.png), all written atomically.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -40,6 +41,24 @@ struct EvalReport {
 EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& config,
                          const std::string& agent_space, std::int64_t training_episodes,
                          EnvProvider& envs, const EvalOptions& options);
+
+// A trained agent rebuilt from a checkpoint, with what it needs to act again.
+struct CheckpointAgent {
+  ExperimentConfig config;  // as trained (with any refine_iterations override)
+  std::string space;        // the action space it acts in
+  std::int64_t episodes = 0;
+  std::string run_dir;
+  std::string latent_model;  // a latent agent's autoencoder
+  std::unique_ptr<rl::OffPolicyAgent> agent;
+  // One env on which the agent acts as it was trained to.
+  EnvRequest envRequest() const;
+};
+
+// From a checkpoint directory (as CheckpointDir::locate accepts); refine_iterations overrides
+// the config's (0: the policy alone); latent_model empty: the run's own.
+CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
+                                    std::optional<int> refine_iterations = std::nullopt,
+                                    std::string latent_model = {});
 
 // Rebuilds the agent from a checkpoint directory (as CheckpointDir::locate accepts) and
 // evaluates it; out_dir defaults to the run directory's eval/.

@@ -8,6 +8,7 @@
 
 #include "reach/agent/curriculum_state.h"
 #include "reach/agent/progress.h"
+#include "reach/agent/run_status.h"
 #include "reach/agent/training_metrics.h"
 #include "reach/rl/off_policy.h"
 
@@ -31,7 +32,9 @@ class CurriculumCallback final : public rl::TrainingCallback {
   void stopAtStageEpisodes(std::int64_t n) { stop_at_ = n; }
   void setInterrupt(const std::atomic<bool>* flag) { interrupt_ = flag; }
   void setMetrics(MetricsCsv* csv, std::int64_t every, std::function<double()> wall_time);
-  void setProgress(ProgressDisplay* progress, std::int64_t total_episodes, int stages);
+  // Either may be null: the progress line for people, status.json for programs.
+  void setProgress(ProgressDisplay* progress, RunStatusFile* status, std::int64_t total_episodes,
+                   int stages);
   // Learning rates fall linearly from 1 to final_fraction times the configured ones over
   // the stage's episodes.
   void setLearningRateSchedule(double final_fraction, std::int64_t stage_episodes);
@@ -55,6 +58,7 @@ class CurriculumCallback final : public rl::TrainingCallback {
   std::int64_t metrics_every_ = 100;
   std::function<double()> wall_time_;
   ProgressDisplay* progress_ = nullptr;
+  RunStatusFile* status_ = nullptr;
   std::int64_t total_episodes_ = 0;
   int stages_ = 1;
   int changes_ = 0;

@@ -2,12 +2,15 @@
 // Where the trainer gets its environments: reach-server sessions in the app, the toy arm in
 // tests. The agent may act in a larger action space than the stage's (a staged curriculum
 // that continues one agent from A1 to A3); the provider then adapts the actions.
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "reach/agent/evaluation.h"
 #include "reach/agent/experiment_config.h"
 #include "reach/agent/image_target_env.h"
+#include "reach/common/trajectory.h"
 #include "reach/rl/env.h"
 #include "reach/vision/frame.h"
 
@@ -25,6 +28,8 @@ struct EnvRequest {
   // > 0: each observation carries its episode's first frame, downsampled by this factor
   // (observation.source pixels).
   int pixel_downsample = 0;
+  // > 0: each step brings the movement the server simulated (TargetedEnv::trajectory).
+  double trajectory_rate_hz = 0.0;
 };
 
 struct TargetedEnv {
@@ -36,6 +41,8 @@ struct TargetedEnv {
   FrameOf frame;
   std::function<vision::Frame()> background;
   std::optional<vision::CylinderGeometry> geometry;
+  // With EnvRequest.trajectory_rate_hz: env i's movement during the last step.
+  std::function<std::span<const TrajectoryPoint>(int env)> trajectory;
 };
 
 // The camera observation the experiment's agent needs (observation.source) on r: the run's

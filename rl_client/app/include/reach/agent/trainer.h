@@ -14,6 +14,7 @@
 #include "reach/agent/env_provider.h"
 #include "reach/agent/experiment_config.h"
 #include "reach/agent/run_lock.h"
+#include "reach/agent/run_status.h"
 #include "reach/rl/off_policy.h"
 
 namespace reach::agent {
@@ -27,6 +28,8 @@ struct TrainOptions {
   // The caller's hold on out_dir, taken before anything slow (starting servers) so that a
   // second trainer is refused at once; without one, train() takes its own.
   const RunFolderLock* lock = nullptr;
+  // Live progress for programs (RUN/status.json); the caller writes the final state.
+  RunStatusFile* status = nullptr;
 };
 
 struct TrainOutcome {

@@ -9,6 +9,7 @@
 
 #include "reach/agent/server_names.h"
 #include "reach/common/rpc_security.h"
+#include "reach/common/trajectory.h"
 #include "reach/rl/reward.h"
 
 namespace reach::agent {
@@ -75,6 +76,9 @@ struct GrpcEnvConfig {
   // Every reset also brings the new episode's top-view camera frame (BatchItem.camera, raw
   // RGB), for agents that take the target from the image (GrpcVecEnv::frame).
   bool frames = false;
+  // > 0: every step also brings the movement sampled at this rate of simulated time
+  // (ExecuteRequest.trajectory_rate_hz; GrpcVecEnv::trajectory). For watching, not training.
+  double trajectory_rate_hz = 0.0;
   // Reconnects, fail-overs and similar events; called on the stepping thread.
   std::function<void(const std::string&)> log;
 };

@@ -66,6 +66,8 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   // the server rendered it with the reset, arm at its initial pose). Throws std::logic_error
   // when frames are off.
   const vision::Frame& frame(int i) const;
+  // With config.trajectory_rate_hz: env i's movement during the last step().
+  std::span<const TrajectoryPoint> trajectory(int i) const;
   // A frame without the target, arm at its initial pose (resets env 0's session: call it
   // before the episodes it would disturb). Throws std::runtime_error if the server fails.
   vision::Frame backgroundFrame();

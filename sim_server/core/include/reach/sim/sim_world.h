@@ -38,8 +38,8 @@ struct Contacts {
 
 struct Observation {
   Eigen::Vector3d end_effector = Eigen::Vector3d::Zero();
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();    // desired goal
-  Eigen::Vector3d cylinder = Eigen::Vector3d::Zero();  // where the cylinder body is
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();          // desired goal
+  Eigen::Vector3d cylinder = Eigen::Vector3d::Zero();        // where the cylinder body is
   Eigen::Vector3d cylinder_axis = Eigen::Vector3d::UnitZ();  // its axis (unit; +z upright)
   std::vector<double> q, qd;
   Contacts contacts;
@@ -47,6 +47,18 @@ struct Observation {
   double sim_time_s = 0.0;
   std::array<double, 12> flat() const;  // reach::kObservationLayout order
 };
+
+// The arm as the physics had it at one instant of an execute (for playback).
+struct TrajectorySample {
+  double t = 0.0;  // simulated seconds since the execute began
+  std::vector<double> q;
+  Eigen::Vector3d end_effector = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cylinder = Eigen::Vector3d::Zero();  // moves when the arm pushes it
+  Eigen::Vector3d cylinder_axis = Eigen::Vector3d::UnitZ();
+};
+
+// At most this many samples per execute: a reply stays small whatever rate is asked for.
+inline constexpr int kMaxTrajectorySamples = 2048;
 
 struct StepResult {
   Observation observation;
@@ -56,6 +68,15 @@ struct StepResult {
   std::uint32_t physics_steps = 0;
   std::vector<int> clamped_joints;
   std::vector<double> applied_targets;
+  // With ExecuteOptions::trajectory_rate_hz: the start, every 1/rate of simulated time, and
+  // the final state.
+  std::vector<TrajectorySample> trajectory;
+};
+
+struct ExecuteOptions {
+  // 0: no trajectory. Otherwise in (0, physics rate]; rate * timeout must stay below
+  // kMaxTrajectorySamples.
+  double trajectory_rate_hz = 0.0;
 };
 
 struct ResetSpec {
@@ -86,9 +107,15 @@ class SimWorld {
   // kInvalidArgument: explicit target missing, non-finite or off the table.
   Observation reset(const ResetSpec& spec);
   // kFailedPrecondition before the first reset; kInvalidArgument for a wrong count or a
-  // non-finite value. Out-of-limit targets are clamped and reported.
-  StepResult execute(std::span<const double> targets, TargetKind kind);
+  // non-finite value or a trajectory rate outside its bounds. Out-of-limit targets are
+  // clamped and reported.
+  StepResult execute(std::span<const double> targets, TargetKind kind,
+                     const ExecuteOptions& options = {});
   Observation observe() const;
+  // Physics steps between trajectory samples at rate_hz (0 for no trajectory). Throws
+  // SimError(kInvalidArgument) for a rate outside (0, physics rate] or one that gives more
+  // than kMaxTrajectorySamples over the timeout; lets a batch check every item before any runs.
+  int trajectoryInterval(double rate_hz) const;
   // Every visual (arm links, table and, unless with_target is false, the target cylinder) at
   // its current world pose.
   void visualShapes(std::vector<PosedShape>& out, bool with_target = true) const;

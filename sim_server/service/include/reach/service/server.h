@@ -33,9 +33,6 @@ struct ServerOptions {
   std::string renderer = "auto";
 };
 
-// True for localhost, 127.0.0.0/8 and ::1.
-bool isLoopbackHost(std::string_view host);
-
 class Server {
  public:
   // Throws std::runtime_error with what to fix (bad option, unreadable scene, port in use).

@@ -1,0 +1,103 @@
+#include "reach/agent/run_status.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "reach/common/atomic_file.h"
+
+namespace reach::agent {
+
+std::string runStatusPathOf(const std::string& out_dir) {
+  return (std::filesystem::path(out_dir) / "status.json").string();
+}
+
+RunStatusFile::RunStatusFile(const std::string& out_dir) : path_(runStatusPathOf(out_dir)) {
+  status_.pid = ::getpid();
+  write();
+}
+
+void RunStatusFile::setExperiment(std::string name) {
+  status_.experiment = std::move(name);
+  write();
+}
+
+void RunStatusFile::update(const ProgressInfo& info, double wall_time_s, bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_write_ < kStatusInterval) return;
+  // The rate over windows of about two seconds: steady, yet it follows a curriculum stage's
+  // change of pace.
+  if (rate_episodes_ < 0) {
+    rate_since_ = now;
+    rate_episodes_ = info.episodes;
+  } else if (const double dt = std::chrono::duration<double>(now - rate_since_).count();
+             dt >= 2.0) {
+    status_.episodes_per_s = static_cast<double>(info.episodes - rate_episodes_) / dt;
+    rate_since_ = now;
+    rate_episodes_ = info.episodes;
+  }
+  status_.progress = info;
+  status_.wall_time_s = wall_time_s;
+  last_write_ = now;
+  write();
+}
+
+void RunStatusFile::finish(const std::string& state, const std::string& error) {
+  status_.state = state;
+  status_.error = error;
+  write();
+}
+
+void RunStatusFile::write() { writeFileAtomically(path_, runStatusJson(status_), false); }
+
+std::string runStatusJson(const RunStatus& s) {
+  const ProgressInfo& p = s.progress;
+  nlohmann::json j = {{"state", s.state},
+                      {"pid", s.pid},
+                      {"experiment", s.experiment},
+                      {"episodes", p.episodes},
+                      {"total_episodes", p.total_episodes},
+                      {"threshold", p.threshold},
+                      {"rolling_success", p.rolling_success},
+                      {"rolling_distance", p.rolling_distance},
+                      {"stage", p.stage},
+                      {"stages", p.stages},
+                      {"episodes_per_s", s.episodes_per_s},
+                      {"wall_time_s", s.wall_time_s}};
+  if (!s.error.empty()) j["error"] = s.error;
+  return j.dump(2) + "\n";
+}
+
+std::optional<RunStatus> readRunStatus(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text.str());
+    RunStatus s;
+    s.state = j.at("state").get<std::string>();
+    s.pid = j.at("pid").get<pid_t>();
+    s.experiment = j.value("experiment", "");
+    ProgressInfo& p = s.progress;
+    p.episodes = j.at("episodes").get<std::int64_t>();
+    p.total_episodes = j.at("total_episodes").get<std::int64_t>();
+    p.threshold = j.at("threshold").get<double>();
+    p.rolling_success = j.at("rolling_success").get<double>();
+    p.rolling_distance = j.at("rolling_distance").get<double>();
+    p.stage = j.at("stage").get<int>();
+    p.stages = j.at("stages").get<int>();
+    s.episodes_per_s = j.at("episodes_per_s").get<double>();
+    s.wall_time_s = j.at("wall_time_s").get<double>();
+    s.error = j.value("error", "");
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": not a run status file (" + e.what() + ")");
+  }
+}
+
+}  // namespace reach::agent

@@ -1,0 +1,208 @@
+// reach-web's JSON API without a browser: reading runs, trying an agent on a target, live
+// updates, starting and stopping runs, and every kind of bad request (a 4xx with a message,
+// and the process keeps serving).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "web_test_support.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace reach::web::test {
+namespace {
+
+void expectServing(WebFixture& f) { EXPECT_TRUE(f.get("/api/health")["ok"].get<bool>()); }
+
+void expectError(const json& answer, const std::string& words) {
+  ASSERT_TRUE(answer.contains("error")) << answer.dump();
+  EXPECT_NE(answer["error"].get<std::string>().find(words), std::string::npos) << answer["error"];
+}
+
+TEST(WebApi, FinishedRunHasItsCurveAndEvaluationAndTheAgentActsOnAClickedTarget) {
+  WebFixture f("finished");
+  f.trainRun("short", 300);
+  const json runs = f.get("/api/runs")["runs"];
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["name"], "short");
+  EXPECT_EQ(runs[0]["state"], "finished");
+  EXPECT_EQ(runs[0]["experiment"], "default");
+  // Episodes end in waves of the vector env's size: a few more than asked for.
+  const int episodes = runs[0]["checkpoint_episodes"];
+  EXPECT_GE(episodes, 300);
+  EXPECT_LT(episodes, 340);
+  EXPECT_EQ(runs[0]["progress"]["episodes"], episodes);  // the final state, not the last report
+
+  const json run = f.get("/api/runs/short");
+  EXPECT_FALSE(run["metrics"].empty());
+  EXPECT_EQ(run["metrics"].back()["episode"], 300.0);
+  ASSERT_TRUE(run["eval"].is_object());
+  EXPECT_EQ(run["eval"]["outcomes"].size(), 40u);
+  EXPECT_TRUE(run["eval_markdown"].is_string());
+  EXPECT_NE(run["config_yaml"].get<std::string>().find("name: default"), std::string::npos);
+  EXPECT_EQ(f.http().Get("/api/runs/short/files/eval/eval_targets.png")->status, 200);
+
+  const json t = f.post("/api/try", R"({"run": "short", "x": 0.3, "y": 0.1})", 200);
+  EXPECT_NEAR(t["target"][0].get<double>(), 0.3, 1e-12);
+  EXPECT_NEAR(t["target"][1].get<double>(), 0.1, 1e-12);
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k)
+    d2 += std::pow(t["achieved"][k].get<double>() - t["target"][k].get<double>(), 2);
+  EXPECT_NEAR(t["distance"].get<double>(), std::sqrt(d2), 1e-6);
+  const json frames = t["trajectory"]["frames"];
+  ASSERT_GT(frames.size(), 3u);
+  EXPECT_EQ(t["trajectory"]["rate_hz"], 60.0);
+  EXPECT_EQ(frames.back()["ee"], t["achieved"]);  // the hand ends where the server says
+  for (double q : frames.front()["q"]) EXPECT_NEAR(q, 0.0, 1e-9);  // from the initial pose
+  EXPECT_EQ(t["camera_png"].get<std::string>().rfind("iVBORw0KGgo", 0), 0u);  // a PNG
+  // The same target again: the same agent, the same simulation.
+  EXPECT_EQ(f.post("/api/try", R"({"run": "short", "x": 0.3, "y": 0.1})", 200)["distance"],
+            t["distance"]);
+  const json policy =
+      f.post("/api/try", R"({"run": "short", "x": 0.3, "y": 0.1, "refine": false})", 200);
+  EXPECT_TRUE(policy["distance"].is_number());
+
+  expectError(f.post("/api/try", R"({"run": "short", "x": 2.0, "y": 0.1})", 400), "off the table");
+  expectError(f.post("/api/try", R"({"run": "short", "x": 0.02, "y": 0.4})", 400), "base");
+  expectError(f.post("/api/try", R"({"run": "short", "x": "a", "y": 0.1})", 400), "'x'");
+  expectServing(f);
+}
+
+TEST(WebApi, PathsOutsideTheRunsFolderAreRefused) {
+  WebFixture f("paths");
+  writeFile(f.runs() / "r" / "metrics.csv", "episode\n");
+  const fs::path secret = f.runs().parent_path() / "reach_web_secret.txt";
+  writeFile(secret, "secret");
+  fs::create_symlink(secret, f.runs() / "r" / "leak.txt");
+  fs::create_directory_symlink(f.runs().parent_path(), f.runs() / "linked");
+
+  EXPECT_EQ(f.http().Get("/api/runs/r/files/metrics.csv")->body, "episode\n");
+  expectError(f.get("/api/runs/r/files/leak.txt", 400), "outside the run folder");
+  expectError(f.get("/api/runs/r/files/..%2F..%2Freach_web_secret.txt", 400), "without '..'");
+  expectError(f.get("/api/runs/r/files/%2Fetc%2Fpasswd", 400), "relative");
+  expectError(f.get("/api/runs/linked", 404), "no run");
+  expectError(f.get("/api/runs/nope", 404), "no run 'nope'");
+  expectError(f.get("/api/runs/..", 400), "not allowed");
+  expectError(f.get("/api/runs/a%20b", 400), "not allowed");
+  expectError(f.get("/api/runs/r/files/missing.png", 404), "has no file");
+  // The symlinked folder is not listed either.
+  const json runs = f.get("/api/runs")["runs"];
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["name"], "r");
+  EXPECT_EQ(runs[0]["state"], "new");
+  expectServing(f);
+  fs::remove(secret);
+}
+
+TEST(WebApi, MalformedRequestsGetAMessageThatSaysWhatToFix) {
+  WebFixture f("malformed");
+  expectError(f.post("/api/try", "{not json", 400), "not valid JSON");
+  expectError(f.post("/api/try", "[1, 2]", 400), "JSON object");
+  expectError(f.post("/api/try", R"({"x": 0.3, "y": 0.1})", 400), "'run'");
+  expectError(f.post("/api/try", R"({"run": "none", "x": 0.3, "y": 0.1})", 404), "no run");
+  expectError(f.post("/api/runs", R"({"name": "x"})", 400), "'config'");
+  expectError(f.post("/api/runs", R"({"config": "no_such_config"})", 404), "no experiment config");
+  expectError(f.post("/api/runs", R"({"config": "../secret"})", 400), "'config'");
+  expectError(
+      f.post("/api/runs", R"({"config": "default", "overrides": ["hyperparameters.nope=1"]})", 422),
+      "does not parse");
+  expectError(f.post("/api/runs", R"({"config": "default", "overrides": "seed=1"})", 400),
+              "list of strings");
+  expectError(f.post("/api/runs", R"({"config": "default", "episodes": -3})", 400),
+              "positive integer");
+  expectError(f.post("/api/runs", R"({"config": "default", "name": "../x"})", 400), "not allowed");
+  expectError(f.post("/api/runs/none/stop", "", 404), "no run");
+  expectError(f.get("/api/nothing-here", 404), "no such page");
+  expectError(f.post("/api/try", std::string(2 << 20, ' '), 413), "");
+  expectServing(f);
+}
+
+TEST(WebApi, LiveUpdatesArriveWithinASecondOfTheTrainerWritingThem) {
+  WebFixture f("live");
+  const fs::path run = f.runs() / "live";
+  writeFile(run / "metrics.csv", "episode,rolling_success\n100,0.5\n");
+  writeFile(run / "status.json",
+            R"({"state": "finished", "pid": 1, "experiment": "default", "episodes": 100,
+                "total_episodes": 200, "threshold": 0.1, "rolling_success": 0.5,
+                "rolling_distance": 0.05, "stage": 0, "stages": 1, "episodes_per_s": 10,
+                "wall_time_s": 1})");
+  std::mutex mu;
+  std::string received;
+  std::atomic<bool> stop{false};
+  httplib::Client sse("127.0.0.1", f.port());
+  std::thread reader([&] {
+    sse.Get("/api/runs/live/events", [&](const char* data, std::size_t n) {
+      std::lock_guard lock(mu);
+      received.append(data, n);
+      return !stop.load();
+    });
+  });
+  const auto waitFor = [&](const std::string& text) {
+    const auto t0 = Clock::now();
+    while (Clock::now() - t0 < std::chrono::seconds(5)) {
+      {
+        std::lock_guard lock(mu);
+        if (received.find(text) != std::string::npos) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  EXPECT_LT(waitFor("\"rolling_success\":0.5"), 1.0);  // the whole curve at once
+  std::ofstream(run / "metrics.csv", std::ios::app) << "200,0.75\n";
+  EXPECT_LT(waitFor("\"rolling_success\":0.75"), 1.0);
+  std::string status = readFile(run / "status.json");
+  status.replace(status.find("\"episodes\": 100"), 15, "\"episodes\": 150");
+  writeFile(run / "status.json", status);
+  EXPECT_LT(waitFor("\"episodes\":150"), 1.0);
+  writeFile(run / "web.log", "hello from the trainer\n");
+  EXPECT_LT(waitFor("hello from the trainer"), 1.0);
+  stop = true;
+  writeFile(run / "web.log", "hello from the trainer\nbye\n");  // wakes the reader to stop
+  reader.join();
+  std::lock_guard lock(mu);
+  EXPECT_NE(received.find("event: progress"), std::string::npos);
+  EXPECT_NE(received.find("event: metrics"), std::string::npos);
+  EXPECT_NE(received.find("event: log"), std::string::npos);
+}
+
+TEST(WebApi, StartsAStopsAndResumesATrainingRun) {
+  WebFixture f("control");
+  EXPECT_EQ(f.post("/api/runs", R"({"config": "default", "name": "web", "episodes": 20000})",
+                   201)["name"],
+            "web");
+  const auto waitState = [&](const std::string& state) {
+    const auto t0 = Clock::now();
+    json r;
+    while (Clock::now() - t0 < std::chrono::seconds(120)) {
+      r = f.get("/api/runs/web");
+      if (r["state"] == state && !r["progress"].is_null() && r["progress"]["episodes"] > 0)
+        return r;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ADD_FAILURE() << "no state " << state << ": " << r.dump();
+    return r;
+  };
+  const json running = waitState("running");
+  EXPECT_TRUE(running["pid"].is_number());
+  expectError(f.post("/api/runs", R"({"config": "default", "name": "web"})", 409), "running");
+  expectError(f.post("/api/runs/web/resume", "", 409), "running");
+  f.post("/api/runs/web/stop", "", 202);
+  const json stopped = waitState("interrupted");
+  EXPECT_FALSE(stopped["checkpoint_episodes"].is_null());
+  EXPECT_NE(f.get("/api/runs/web")["log"].get<std::string>().find("interrupted"),
+            std::string::npos);
+  expectError(f.post("/api/runs/web/stop", "", 409), "not running");
+  f.post("/api/runs/web/resume", "", 202);
+  waitState("running");
+  f.post("/api/runs/web/stop", "", 202);
+  waitState("interrupted");
+}
+
+}  // namespace
+}  // namespace reach::web::test

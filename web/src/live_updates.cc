@@ -1,0 +1,109 @@
+// GET /api/runs/<name>/events: Server-Sent Events with a run's progress, new metrics rows and
+// log output. Each connection polls the run's files (a stat every kPoll; a read only when one
+// changed), so a report reaches the page within about kPoll of the trainer writing it.
+#include <chrono>
+#include <thread>
+
+#include "reach/agent/run_status.h"
+#include "web_app.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace reach::web {
+namespace {
+
+constexpr auto kPoll = std::chrono::milliseconds(50);
+constexpr auto kPing = std::chrono::seconds(15);
+
+struct Watch {
+  std::string run;
+  fs::path dir;
+  fs::file_time_type status_time{};
+  std::uintmax_t metrics_at = 0, log_at = 0;
+  std::string state;
+  bool first = true;
+  std::chrono::steady_clock::time_point last_sent = std::chrono::steady_clock::now();
+};
+
+bool send(httplib::DataSink& sink, const char* event, const json& data) {
+  const std::string text = std::string("event: ") + event + "\ndata: " + data.dump() + "\n\n";
+  return sink.write(text.data(), text.size());
+}
+
+fs::file_time_type mtime(const fs::path& p) {
+  std::error_code ec;
+  const auto t = fs::last_write_time(p, ec);
+  return ec ? fs::file_time_type{} : t;
+}
+
+std::uintmax_t size(const fs::path& p) {
+  std::error_code ec;
+  const auto n = fs::file_size(p, ec);
+  return ec ? 0 : n;
+}
+
+// What changed since the last call, as events; false once the page has gone.
+bool poll(WebApp& app, Watch& w, httplib::DataSink& sink) {
+  bool sent = false;
+  const auto t = mtime(agent::runStatusPathOf(w.dir.string()));
+  if (w.first || t != w.status_time) {
+    w.status_time = t;
+    const json run = app.runs.run(w.run);
+    if (!send(sink, "progress", run)) return false;
+    if (!w.first && run["state"] != w.state && !send(sink, "state", run)) return false;
+    w.state = run["state"];
+    sent = true;
+  }
+  const fs::path csv = w.dir / "metrics.csv";
+  // At first the whole curve (rows may have arrived since the page read the run), and again
+  // when a resumed run cut the file back to its checkpoint.
+  if (w.first || size(csv) < w.metrics_at) {
+    w.metrics_at = 0;
+    if (!send(sink, "metrics", {{"reset", true}, {"rows", readMetricsFrom(csv, w.metrics_at)}}))
+      return false;
+    sent = true;
+  } else if (size(csv) > w.metrics_at) {
+    const json rows = readMetricsFrom(csv, w.metrics_at);
+    if (!rows.empty() && !send(sink, "metrics", {{"rows", rows}})) return false;
+    sent = sent || !rows.empty();
+  }
+  const fs::path log = w.dir / kWebLog;
+  if (w.first) w.log_at = size(log);  // the page has the tail from GET /api/runs/<name>
+  for (std::string text; !(text = readFrom(log, w.log_at)).empty(); sent = true) {
+    if (!send(sink, "log", {{"text", text}})) return false;
+  }
+  w.first = false;
+  const auto now = std::chrono::steady_clock::now();
+  if (sent) {
+    w.last_sent = now;
+  } else if (now - w.last_sent > kPing) {
+    static constexpr char kComment[] = ": ping\n\n";
+    if (!sink.write(kComment, sizeof kComment - 1)) return false;
+    w.last_sent = now;
+  }
+  return true;
+}
+
+}  // namespace
+
+void addLiveUpdates(httplib::Server& s, WebApp& app) {
+  s.Get(R"(/api/runs/([^/]+)/events)", guarded([&](const auto& req, auto& res) {
+          auto w = std::make_shared<Watch>();
+          w->run = req.matches[1].str();
+          w->dir = app.runs.runPath(w->run);
+          res.set_header("Cache-Control", "no-cache");
+          res.set_header("X-Accel-Buffering", "no");
+          res.set_chunked_content_provider(
+              "text/event-stream", [&app, w](std::size_t, httplib::DataSink& sink) {
+                if (!w->first) std::this_thread::sleep_for(kPoll);
+                try {
+                  return sink.is_writable() && poll(app, *w, sink);
+                } catch (const std::exception&) {
+                  return false;  // the run folder vanished: the page reconnects and learns it
+                }
+              });
+        }));
+}
+
+}  // namespace reach::web

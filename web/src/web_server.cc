@@ -1,0 +1,232 @@
+#include "reach/web/web_server.h"
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "reach/common/rpc_security.h"
+#include "web_app.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace reach::web {
+namespace {
+
+struct HostPort {
+  std::string host;
+  int port = 0;
+};
+
+HostPort splitListen(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos)
+    throw std::runtime_error("--listen " + listen + ": use HOST:PORT");
+  HostPort hp{listen.substr(0, colon), 0};
+  try {
+    hp.port = std::stoi(listen.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw std::runtime_error("--listen " + listen + ": the port is not a number");
+  }
+  if (hp.port < 0 || hp.port > 65535) throw std::runtime_error("--listen " + listen + ": bad port");
+  if (hp.host.size() > 2 && hp.host.front() == '[') hp.host = hp.host.substr(1, hp.host.size() - 2);
+  return hp;
+}
+
+// As reach-server: plaintext and no token only on loopback.
+void checkSecurity(const WebOptions& o, const std::string& token, bool loopback) {
+  const bool tls = !o.tls_cert_file.empty();
+  if (tls != !o.tls_key_file.empty())
+    throw std::runtime_error("--tls-cert and --tls-key go together (certificate and its key)");
+  if (o.insecure && tls) throw std::runtime_error("--insecure contradicts --tls-cert: choose one");
+  if (loopback) return;
+  if (!o.allow_remote) {
+    throw std::runtime_error("--listen " + o.listen +
+                             " is not a loopback address; pass --allow-remote (with a token "
+                             "and TLS) to open the page to the network deliberately");
+  }
+  if (token.empty())
+    throw std::runtime_error(
+        "--allow-remote needs --token-file (or REACH_TOKEN): anyone could "
+        "start processes on this machine otherwise");
+  if (!tls && !o.insecure)
+    throw std::runtime_error(
+        "--allow-remote without TLS would send the token in plaintext: "
+        "give --tls-cert and --tls-key, or --insecure on a trusted network");
+}
+
+bool sameToken(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;  // constant time: no early exit on the first wrong character
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+std::string cookieToken(const httplib::Request& req) {
+  const std::string cookies = req.get_header_value("Cookie");
+  const std::string key = "reach_token=";
+  for (std::size_t at = cookies.find(key); at != std::string::npos;
+       at = cookies.find(key, at + 1)) {
+    if (at == 0 || cookies[at - 1] == ' ' || cookies[at - 1] == ';') {
+      const std::size_t start = at + key.size();
+      return cookies.substr(start, cookies.find(';', start) - start);
+    }
+  }
+  return {};
+}
+
+// With a token: a request carries it as a bearer header or cookie; /?token= sets the cookie.
+void requireToken(httplib::Server& s, std::string token) {
+  s.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
+    const std::string auth = req.get_header_value("Authorization");
+    if (auth.starts_with("Bearer ") && sameToken(auth.substr(7), token))
+      return httplib::Server::HandlerResponse::Unhandled;
+    if (sameToken(cookieToken(req), token)) return httplib::Server::HandlerResponse::Unhandled;
+    if (req.path == "/" && req.has_param("token") &&
+        sameToken(req.get_param_value("token"), token)) {
+      res.set_header("Set-Cookie", "reach_token=" + token + "; HttpOnly; SameSite=Strict; Path=/");
+      res.set_redirect("/");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    sendError(res, 401, "a token is required: open /?token=<token> or send Authorization: Bearer");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+}
+
+void mountFiles(httplib::Server& s, const fs::path& root) {
+  const auto mount = [&](const std::string& at, const fs::path& dir) {
+    if (!s.set_mount_point(at, dir.string()))
+      throw std::runtime_error("reach-web: " + dir.string() + " is missing (--source-root?)");
+  };
+  mount("/static", root / "web" / "static");
+  mount("/robots", root / "robots");
+  // Only the page's libraries, not every package the tests installed.
+  for (const char* pkg : {"three", "urdf-loader", "uplot"}) {
+    const fs::path dir = root / "web" / "node_modules" / pkg;
+    if (!fs::is_directory(dir)) {
+      throw std::runtime_error("reach-web: " + dir.string() +
+                               " is missing; run `npm ci` in web/ (scripts/setup-web.sh)");
+    }
+    mount(std::string("/vendor/") + pkg, dir);
+  }
+  s.Get("/", [root](const httplib::Request&, httplib::Response& res) {
+    std::ifstream in(root / "web" / "static" / "index.html", std::ios::binary);
+    std::stringstream html;
+    html << in.rdbuf();
+    res.set_content(html.str(), "text/html; charset=utf-8");
+  });
+}
+
+std::unique_ptr<httplib::Server> makeServer(const WebOptions& o) {
+  if (o.tls_cert_file.empty()) return std::make_unique<httplib::Server>();
+  auto s = std::make_unique<httplib::SSLServer>(o.tls_cert_file.c_str(), o.tls_key_file.c_str());
+  if (!s->is_valid())
+    throw std::runtime_error("--tls-cert/--tls-key: cannot load " + o.tls_cert_file +
+                             " and its key");
+  return s;
+}
+
+}  // namespace
+
+WebApp::WebApp(const WebOptions& o)
+    : options(o),
+      source_root(fs::absolute(o.source_root)),
+      runs(o.runs_dir),
+      sim(o.server, o.server_security),
+      processes(o.reach_agent, o.server),
+      trials(runs, sim, o.server, o.server_security) {}
+
+struct WebServer::Impl {
+  std::unique_ptr<WebApp> app;
+  std::unique_ptr<httplib::Server> http;
+  std::thread thread;
+  std::string host;
+  int port = 0;
+  bool tls = false;
+};
+
+WebServer::WebServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+std::unique_ptr<WebServer> WebServer::start(const WebOptions& o) {
+  const HostPort hp = splitListen(o.listen);
+  const std::string token = rpc::loadToken(o.token_file);
+  checkSecurity(o, token, rpc::isLoopbackHost(hp.host));
+  fs::create_directories(o.runs_dir);
+  auto impl = std::make_unique<Impl>();
+  impl->app = std::make_unique<WebApp>(o);
+  impl->http = makeServer(o);
+  impl->tls = !o.tls_cert_file.empty();
+  httplib::Server& s = *impl->http;
+  const int threads = std::max(4, o.threads);
+  s.new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  s.set_payload_max_length(1 << 20);
+  if (!token.empty()) requireToken(s, token);
+  mountFiles(s, impl->app->source_root);
+  addApiRoutes(s, *impl->app);
+  addControlRoutes(s, *impl->app);
+  addLiveUpdates(s, *impl->app);
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;  // a route's own answer
+    if (res.status == 404) return sendError(res, 404, "no such page: " + req.path);
+    if (res.status == 413) return sendError(res, 413, "the request body is larger than 1 MiB");
+    sendError(res, res.status, "HTTP " + std::to_string(res.status) + " for " + req.path);
+  });
+  impl->host = hp.host;
+  impl->port = hp.port == 0 ? s.bind_to_any_port(hp.host)
+                            : (s.bind_to_port(hp.host, hp.port) ? hp.port : -1);
+  if (impl->port < 0)
+    throw std::runtime_error("reach-web: cannot listen on " + o.listen + " (in use?)");
+  impl->thread = std::thread([&s] { s.listen_after_bind(); });
+  return std::unique_ptr<WebServer>(new WebServer(std::move(impl)));
+}
+
+WebServer::~WebServer() { stop(); }
+
+void WebServer::stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->http->stop();
+  impl_->thread.join();
+}
+
+int WebServer::port() const { return impl_->port; }
+
+std::string WebServer::url() const {
+  const bool v6 = impl_->host.find(':') != std::string::npos;
+  return std::string(impl_->tls ? "https://" : "http://") +
+         (v6 ? "[" + impl_->host + "]" : impl_->host) + ":" + std::to_string(impl_->port) + "/";
+}
+
+// ---------------------------------------------------------------- helpers of the routes
+
+void sendJson(httplib::Response& res, const json& body, int status) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void sendError(httplib::Response& res, int status, const std::string& message) {
+  sendJson(res, {{"error", message}}, status);
+}
+
+json jsonBody(const httplib::Request& req) {
+  json body = json::parse(req.body, nullptr, false);
+  if (body.is_discarded()) throw BadRequest("the body is not valid JSON");
+  if (!body.is_object()) throw BadRequest("the body must be a JSON object");
+  return body;
+}
+
+httplib::Server::Handler guarded(
+    std::function<void(const httplib::Request&, httplib::Response&)> f) {
+  return [f = std::move(f)](const httplib::Request& req, httplib::Response& res) {
+    try {
+      f(req, res);
+    } catch (const HttpError& e) {
+      sendError(res, e.status, e.what());
+    } catch (const std::exception& e) {
+      sendError(res, 500, std::string("reach-web: ") + e.what());
+    }
+  };
+}
+
+}  // namespace reach::web
