@@ -64,7 +64,7 @@ add_subdirectory(vision)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rl_client/CMakeLists.txt)
   add_subdirectory(rl_client)
 endif()
-if(TARGET reach_agent_server_envs)
+if(TARGET reach_agent_server_envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
   add_subdirectory(web)
 endif()
 

@@ -1,6 +1,7 @@
-# Reach images, one Dockerfile with two final targets (build from the repository root):
+# Reach images, one Dockerfile with three final targets (build from the repository root):
 #   podman build --format docker -f docker/Dockerfile --target server -t reach-server .
 #   podman build --format docker -f docker/Dockerfile --target agent  -t reach-agent  .
+#   podman build --format docker -f docker/Dockerfile --target web    -t reach-web    .
 # (docker build takes the same arguments without --format; see docs/containers.md.)
 ARG BASE=debian:bookworm-slim
 
@@ -32,6 +33,16 @@ COPY docker/collect-libs.sh /src/docker/collect-libs.sh
 RUN /src/docker/collect-libs.sh /opt/libs/server /src/build/bin/reach-server \
       /src/build/bin/reach-health-probe \
  && /src/docker/collect-libs.sh /opt/libs/agent /src/build/bin/reach-agent
+
+# ---- web-build: reach-web on top of the build, and the page's libraries from the lockfile ----
+FROM build AS web-build
+RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends nodejs npm \
+ && rm -rf /var/lib/apt/lists/*
+COPY web /src/web
+RUN cmake -S /src -B /src/build && cmake --build /src/build -j "${JOBS}" --target reach-web \
+ && strip /src/build/bin/reach-web
+RUN cd /src/web && npm ci --omit=dev --no-audit --no-fund --loglevel=error
+RUN /src/docker/collect-libs.sh /opt/libs/web /src/build/bin/reach-web /src/build/bin/reach-agent
 
 # ---- runtime: the base, the unprivileged user and the loader's path to the libraries ----
 FROM ${BASE} AS runtime
@@ -69,3 +80,22 @@ COPY docker/reach-train.sh /usr/local/bin/reach-train
 USER 10001:10001
 WORKDIR /runs
 ENTRYPOINT ["reach-train"]
+
+# ---- web: reach-web (the browser front end) and the reach-agent it starts for the page ----
+# Listens on all the container's addresses, so it needs a token (REACH_TOKEN); publish the
+# port on the host's loopback only (docker/compose.yaml does).
+FROM runtime AS web
+COPY --from=web-build /opt/libs/web /usr/local/lib/reach
+RUN ldconfig
+COPY --from=web-build /src/build/bin/reach-web /src/build/bin/reach-agent /usr/local/bin/
+COPY --from=web-build /src/web/static /opt/reach/web/static
+COPY --from=web-build /src/web/node_modules/three /opt/reach/web/node_modules/three
+COPY --from=web-build /src/web/node_modules/urdf-loader /opt/reach/web/node_modules/urdf-loader
+COPY --from=web-build /src/web/node_modules/uplot /opt/reach/web/node_modules/uplot
+COPY --from=web-build /src/robots /opt/reach/robots
+COPY --from=web-build /src/rl_client/experiments /opt/reach/rl_client/experiments
+USER 10001:10001
+WORKDIR /runs
+EXPOSE 8080
+ENTRYPOINT ["reach-web", "--source-root", "/opt/reach", "--runs", "/runs"]
+CMD ["--listen", "0.0.0.0:8080", "--allow-remote", "--insecure", "--server", "server:50051"]

@@ -68,3 +68,36 @@ services:
     cap_drop: [ALL]
     security_opt: ["no-new-privileges:true"]
     restart: "no"
+
+  # The browser front end (a profile of its own: `up` without it starts server and trainer only):
+  #   REACH_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml --profile web \
+  #     up --build server web
+  # then open http://127.0.0.1:8080/?token=$REACH_TOKEN
+  web:
+    profiles: ["web"]
+    image: reach-web:${REACH_TAG:-latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: web
+    depends_on:
+      server:
+        condition: service_healthy
+    environment:
+      # reach-web refuses to start without one (at least 16 characters).
+      REACH_TOKEN: ${REACH_TOKEN:-}
+    command:
+      - --listen=0.0.0.0:8080
+      # Plaintext behind the host's loopback port only; the token guards the page.
+      - --allow-remote
+      - --insecure
+      - --server=server:50051
+    ports:
+      - "127.0.0.1:${REACH_WEB_PORT:-8080}:8080"
+    user: "${REACH_UID:-10001}:${REACH_GID:-10001}"
+    volumes:
+      - ${REACH_RUNS_DIR:-../runs}:/runs
+    read_only: true
+    tmpfs: [/tmp]
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]

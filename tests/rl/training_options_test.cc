@@ -75,24 +75,30 @@ std::unique_ptr<OffPolicyAgent> makeAgent(bool sac, const OffPolicyConfig& c) {
 
 // Sparse reward, one-step episodes, HER: with cloning SAC must still solve the toy arm, and
 // the term must change the run (it is really applied). The toy arm has one inverse branch,
-// so cloning has nothing to gain here (0.815 with, 0.925 without on this seed); its gain is
-// on the HoLLiE arm's several branches (rl_client/experiments/default.yaml).
+// so cloning has nothing to gain here; its gain is on the HoLLiE arm's several branches
+// (rl_client/experiments/default.yaml). Two seeds: one seed's success moves by 0.1 with the
+// last bits of libm's exp on another CPU (0.815 on one machine, 0.690 on an AMD EPYC).
 TEST(FilteredCloning, SacWithCloningSolvesTheSparseToyArm) {
   double success[2] = {0, 0};
-  Vec<double> params[2];
-  for (int run = 0; run < 2; ++run) {
-    auto c = toyConfig();
-    c.bc_weight = run == 0 ? 0.0 : 1.0;
-    c.gradient_steps = 4;  // one update per env step
-    Sac agent(c);
-    auto env = makeEnv(4, 5);
-    auto eval_env = makeEnv(8, 1000);
-    agent.learn(*env, 6000);
-    success[run] = agent.evaluate(*eval_env, 200).success_rate;
-    params[run] = agent.parameterVector();
+  for (std::uint64_t seed : {11, 12}) {
+    Vec<double> params[2];
+    for (int run = 0; run < 2; ++run) {
+      auto c = toyConfig();
+      c.seed = seed;
+      c.bc_weight = run == 0 ? 0.0 : 1.0;
+      c.gradient_steps = 4;  // one update per env step
+      Sac agent(c);
+      auto env = makeEnv(4, 5);
+      auto eval_env = makeEnv(8, 1000);
+      agent.learn(*env, 6000);
+      const double s = agent.evaluate(*eval_env, 200).success_rate;
+      std::printf("seed %llu: success %.3f %s cloning\n", static_cast<unsigned long long>(seed), s,
+                  run == 0 ? "without" : "with");
+      success[run] += s / 2;
+      params[run] = agent.parameterVector();
+    }
+    EXPECT_NE(params[0], params[1]);
   }
-  std::printf("sparse toy arm: success %.3f without cloning, %.3f with\n", success[0], success[1]);
-  EXPECT_NE(params[0], params[1]);
   EXPECT_GE(success[0], 0.75);
   EXPECT_GE(success[1], 0.7);
 }

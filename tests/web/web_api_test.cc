@@ -206,3 +206,61 @@ TEST(WebApi, StartsAStopsAndResumesATrainingRun) {
 
 }  // namespace
 }  // namespace reach::web::test
+
+namespace reach::web::test {
+namespace {
+
+WebOptions loopbackOptions(const fs::path& runs) {
+  WebOptions o;
+  o.listen = "127.0.0.1:0";
+  o.runs_dir = runs.string();
+  o.server = "127.0.0.1:1";  // never called by these requests
+  o.source_root = REACH_SOURCE_ROOT;
+  return o;
+}
+
+TEST(WebSecurity, OnlyLoopbackUnlessAllowedAndThenOnlyWithATokenAndTls) {
+  const fs::path runs = fs::temp_directory_path() / "reach_web_security";
+  const auto refused = [&](WebOptions o, const std::string& words) {
+    try {
+      WebServer::start(o);
+      ADD_FAILURE() << "started on " << o.listen;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  WebOptions o = loopbackOptions(runs);
+  o.listen = "0.0.0.0:0";
+  refused(o, "pass --allow-remote");
+  o.allow_remote = true;
+  refused(o, "needs --token-file");
+  const fs::path token = runs / "token";
+  writeFile(token, "0123456789abcdef0123456789abcdef\n");
+  o.token_file = token.string();
+  refused(o, "without TLS");
+}
+
+TEST(WebSecurity, ATokenIsNeededForEveryRequestAndTheLinkSetsTheCookie) {
+  const fs::path runs = fs::temp_directory_path() / "reach_web_token";
+  fs::remove_all(runs);
+  writeFile(runs / "token", "0123456789abcdef0123456789abcdef\n");
+  WebOptions o = loopbackOptions(runs);
+  o.token_file = (runs / "token").string();
+  auto web = WebServer::start(o);
+  httplib::Client c("127.0.0.1", web->port());
+  EXPECT_EQ(c.Get("/api/runs")->status, 401);
+  EXPECT_NE(c.Get("/api/runs")->body.find("token is required"), std::string::npos);
+  EXPECT_EQ(c.Get("/api/runs", {{"Authorization", "Bearer wrong"}})->status, 401);
+  EXPECT_EQ(
+      c.Get("/api/runs", {{"Authorization", "Bearer 0123456789abcdef0123456789abcdef"}})->status,
+      200);
+  const auto link = c.Get("/?token=0123456789abcdef0123456789abcdef");
+  EXPECT_EQ(link->status, 302);
+  const std::string cookie = link->get_header_value("Set-Cookie");
+  EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
+  EXPECT_EQ(c.Get("/api/runs", {{"Cookie", cookie.substr(0, cookie.find(';'))}})->status, 200);
+  EXPECT_EQ(c.Get("/static/app.js")->status, 401);  // the page's files too
+}
+
+}  // namespace
+}  // namespace reach::web::test
