@@ -19,7 +19,7 @@ constexpr auto kPing = std::chrono::seconds(15);
 struct Watch {
   std::string run;
   fs::path dir;
-  fs::file_time_type status_time{};
+  fs::file_time_type status_time{}, eval_time{};
   std::uintmax_t metrics_at = 0, log_at = 0;
   std::string state;
   bool first = true;
@@ -46,9 +46,12 @@ std::uintmax_t size(const fs::path& p) {
 // What changed since the last call, as events; false once the page has gone.
 bool poll(WebApp& app, Watch& w, httplib::DataSink& sink) {
   bool sent = false;
+  // A new status or a new evaluation (reach-agent eval writes no status) changes the Run.
   const auto t = mtime(agent::runStatusPathOf(w.dir.string()));
-  if (w.first || t != w.status_time) {
+  const auto e = mtime(w.dir / "eval" / "eval.json");
+  if (w.first || t != w.status_time || e != w.eval_time) {
     w.status_time = t;
+    w.eval_time = e;
     const json run = app.runs.run(w.run);
     if (!send(sink, "progress", run)) return false;
     if (!w.first && run["state"] != w.state && !send(sink, "state", run)) return false;

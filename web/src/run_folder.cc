@@ -40,7 +40,7 @@ bool inside(const fs::path& root, const fs::path& p) {
 // The status file's progress fields (its other fields are the Run's own).
 json progressJson(const agent::RunStatus& s) {
   json p = json::parse(agent::runStatusJson(s));
-  for (const char* own : {"state", "pid", "experiment", "error"}) p.erase(own);
+  for (const char* own : {"state", "pid", "experiment", "algorithm", "error"}) p.erase(own);
   return p;
 }
 
@@ -139,6 +139,7 @@ json RunsFolder::run(std::string_view name) const {
   if (status) {
     state = status->state;
     r["experiment"] = status->experiment;
+    r["algorithm"] = status->algorithm;
     r["progress"] = progressJson(*status);
     if (!status->error.empty()) r["error"] = status->error;
     if (state == "running" || state == "evaluating") {

@@ -23,12 +23,17 @@ namespace fs = std::filesystem;
 
 namespace reach::agent {
 
+std::string algorithmLabel(const ExperimentConfig& c) {
+  std::string a = algorithmName(c.algorithm);
+  std::transform(a.begin(), a.end(), a.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+  return a;
+}
+
 RunLabels labelsFor(const ExperimentConfig& c, const std::string& agent_space,
                     std::int64_t training_episodes, double final_threshold) {
   RunLabels l;
-  l.algorithm = algorithmName(c.algorithm);
-  std::transform(l.algorithm.begin(), l.algorithm.end(), l.algorithm.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+  l.algorithm = algorithmLabel(c);
   l.joints = jointsLabel(agent_space);
   l.reward = c.reward == "extra_dense" ? "extra dense" : c.reward;
   l.her = c.her.strategy != "none" && c.her.k > 0;

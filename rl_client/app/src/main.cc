@@ -183,7 +183,7 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
   using namespace reach::agent;
   const std::string yaml = experimentYaml(t, c, out);
   const ExperimentConfig config = parseExperimentConfig(yaml);
-  status.setExperiment(config.name);
+  status.setExperiment(config.name, algorithmLabel(config));
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kTraining)));
   ReachEnvProvider envs(servers.addresses, c.security);
   TrainOptions o;

@@ -21,8 +21,9 @@ RunStatusFile::RunStatusFile(const std::string& out_dir) : path_(runStatusPathOf
   write();
 }
 
-void RunStatusFile::setExperiment(std::string name) {
+void RunStatusFile::setExperiment(std::string name, std::string algorithm) {
   status_.experiment = std::move(name);
+  status_.algorithm = std::move(algorithm);
   write();
 }
 
@@ -35,7 +36,7 @@ void RunStatusFile::update(const ProgressInfo& info, double wall_time_s, bool fo
     rate_since_ = now;
     rate_episodes_ = info.episodes;
   } else if (const double dt = std::chrono::duration<double>(now - rate_since_).count();
-             dt >= 2.0) {
+             dt >= 2.0 || (force && dt > 0.0)) {
     status_.episodes_per_s = static_cast<double>(info.episodes - rate_episodes_) / dt;
     rate_since_ = now;
     rate_episodes_ = info.episodes;
@@ -59,6 +60,7 @@ std::string runStatusJson(const RunStatus& s) {
   nlohmann::json j = {{"state", s.state},
                       {"pid", s.pid},
                       {"experiment", s.experiment},
+                      {"algorithm", s.algorithm},
                       {"episodes", p.episodes},
                       {"total_episodes", p.total_episodes},
                       {"threshold", p.threshold},
@@ -83,6 +85,7 @@ std::optional<RunStatus> readRunStatus(const std::string& path) {
     s.state = j.at("state").get<std::string>();
     s.pid = j.at("pid").get<pid_t>();
     s.experiment = j.value("experiment", "");
+    s.algorithm = j.value("algorithm", "");
     ProgressInfo& p = s.progress;
     p.episodes = j.at("episodes").get<std::int64_t>();
     p.total_episodes = j.at("total_episodes").get<std::int64_t>();

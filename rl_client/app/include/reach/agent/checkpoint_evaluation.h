@@ -64,6 +64,9 @@ CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
 // evaluates it; out_dir defaults to the run directory's eval/.
 EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions options);
 
+// "SAC", "TD3", "DDPG": as the paper's table names it.
+std::string algorithmLabel(const ExperimentConfig& config);
+
 RunLabels labelsFor(const ExperimentConfig& config, const std::string& agent_space,
                     std::int64_t training_episodes, double final_threshold);
 

@@ -21,6 +21,7 @@ struct RunStatus {
   std::string state = "running";
   pid_t pid = 0;
   std::string experiment;
+  std::string algorithm;  // SAC, TD3, DDPG
   ProgressInfo progress;
   double episodes_per_s = 0.0;  // over the last few seconds
   double wall_time_s = 0.0;     // this run's training time so far (resumes add up)
@@ -33,7 +34,7 @@ class RunStatusFile {
  public:
   // Writes the "running" state at once.
   explicit RunStatusFile(const std::string& out_dir);
-  void setExperiment(std::string name);
+  void setExperiment(std::string name, std::string algorithm);
   // Cheap when called every step: writes at most every kStatusInterval (force: now).
   void update(const ProgressInfo& info, double wall_time_s, bool force = false);
   // The final state (finished, interrupted or failed), written at once.
