@@ -52,3 +52,6 @@ paper:
   note: "TD3 | joints 1-3 | dense | HER no | 10000 episodes"
   avg_distance: 0.057
   success: {0.20: 0.999, 0.15: 0.978, 0.10: 0.872, 0.05: 0.542}
+  # No A1 policy reaches more at 15 cm on the 500 evaluation targets in this scene (solid
+  # table): bench/sim/a1_ceiling.cc, docs/reproduction.md. The paper's number lies above it.
+  ceiling: {success: {0.15: 0.974}}

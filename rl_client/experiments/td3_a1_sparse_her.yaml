@@ -50,3 +50,6 @@ paper:
   note: "TD3 | joints 1-3 | sparse | HER yes | 10000 episodes"
   avg_distance: 0.062
   success: {0.20: 1.000, 0.15: 0.975, 0.10: 0.849, 0.05: 0.472}
+  # No A1 policy reaches more at 15 cm on the 500 evaluation targets in this scene (solid
+  # table): bench/sim/a1_ceiling.cc, docs/reproduction.md. The paper's number lies above it.
+  ceiling: {success: {0.15: 0.974}}

@@ -49,3 +49,6 @@ paper:
   note: "custom TD3 with evaluation-based threshold scheduling | joints 1-3 | dense | HER no | 25000 steps"
   avg_distance: 0.057
   success: {0.20: 0.994, 0.15: 0.979, 0.10: 0.886, 0.05: 0.498}
+  # No A1 policy reaches more at 15 cm on the 500 evaluation targets in this scene (solid
+  # table): bench/sim/a1_ceiling.cc, docs/reproduction.md. The paper's number lies above it.
+  ceiling: {success: {0.15: 0.974}}

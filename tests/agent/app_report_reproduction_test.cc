@@ -91,6 +91,14 @@ TEST(PaperBlock, IsValidated) {
   fails("paper: {success: {0.10: 1.2}}", "in [0, 1]");
   fails("paper: {success: {0.04: 0.5}}", "not one of evaluation.thresholds");
   fails("paper: {success: [0.5]}", "expected a mapping");
+  // The scene's measured ceiling, checked like the paper's numbers.
+  const ExperimentConfig c = parseExperimentConfig(
+      base +
+      "paper: {success: {0.15: 0.985}, ceiling: {avg_distance: 0.02, success: {0.15: 0.974}}}");
+  EXPECT_DOUBLE_EQ(c.paper->ceiling_success.at(0.15), 0.974);
+  EXPECT_DOUBLE_EQ(*c.paper->ceiling_avg_distance, 0.02);
+  fails("paper: {ceiling: {success: {0.15: 2}}}", "paper.ceiling.success.0.15");
+  fails("paper: {ceiling: {at: 1}}", "paper.ceiling.at: unknown key");
 }
 
 using Rates = std::vector<std::pair<double, double>>;
@@ -192,21 +200,46 @@ TEST_F(ReproductionRuns, AggregatesMeansAndStdsOverSeeds) {
 
 TEST_F(ReproductionRuns, JudgesAgainstThePaper) {
   const ReproductionReport r = collectRuns(runs_.string());
-  // a: 0.06 < 0.07, 0.99 > 0.98, 0.6 > 0.55.
-  EXPECT_EQ(find(r, "exp_a").verdict, Verdict::kBeats);
+  // a: every mean beats the paper (0.06 < 0.07, 0.99 > 0.98, 0.6 > 0.55), but seed 1's 5 cm
+  // (0.5) does not: a poor seed may not hide behind the mean.
+  const ExperimentResult& a = find(r, "exp_a");
+  EXPECT_EQ(a.verdict, Verdict::kMatches);
+  EXPECT_EQ(a.short_seeds, std::vector<std::string>{"5cm: seed 1 0.500 < 0.550"});
   // b: avg d 0.01 worse but within its std (0.026); 5 cm 0.3 worse, std 0.1.
   const ExperimentResult& b = find(r, "exp_b");
   EXPECT_EQ(b.verdict, Verdict::kBelow);
   EXPECT_EQ(b.below, std::vector<std::string>{"5cm"});
+  EXPECT_EQ(b.short_seeds, (std::vector<std::string>{"avg d: seed 10 0.090 > 0.050",
+                                                     "5cm: seed 10 0.400 < 0.800"}));
 
   ExperimentResult m = b;
   m.paper->success[0.05] = 0.55;  // 0.05 worse, within std 0.1
   judge(m);
   EXPECT_EQ(m.verdict, Verdict::kMatches);
+  // Every seed at least the paper: 0.09 >= each d, 0.90 <= each 10 cm, 0.40 <= each 5 cm; a
+  // seed equal at three decimals (0.9 against 0.9004) counts.
+  m.paper = PaperResult{0.09, {{0.10, 0.9004}, {0.05, 0.40}}, "", std::nullopt, {}};
+  judge(m);
+  EXPECT_EQ(m.verdict, Verdict::kBeats);
+  EXPECT_TRUE(m.short_seeds.empty());
+  // The paper's 10 cm lies beyond the scene's ceiling: the ceiling is the bar, and named.
+  m.paper->success[0.10] = 0.95;
+  judge(m);
+  EXPECT_EQ(m.verdict, Verdict::kMatches);
+  m.paper->ceiling_success[0.10] = 0.90;
+  judge(m);
+  EXPECT_EQ(m.verdict, Verdict::kBeats);
+  EXPECT_EQ(m.at_ceiling,
+            std::vector<std::string>{"10cm: the scene's ceiling 0.900 (paper 0.950)"});
+  // A ceiling above the paper's number changes nothing.
+  m.paper->ceiling_success[0.10] = 0.99;
+  m.paper->success[0.10] = 0.90;
+  judge(m);
+  EXPECT_TRUE(m.at_ceiling.empty());
   m.paper->success[0.07] = 0.5;  // a threshold the runs did not measure
   judge(m);
   EXPECT_EQ(m.below, std::vector<std::string>{"7cm not measured"});
-  m.paper = PaperResult{std::nullopt, {}, "words only"};
+  m.paper = PaperResult{std::nullopt, {}, "words only", std::nullopt, {}};
   judge(m);
   EXPECT_EQ(m.verdict, Verdict::kNoPaperNumbers);
 }
@@ -217,12 +250,17 @@ TEST_F(ReproductionRuns, WritesThePaperTable) {
       md.find("| experiment | algo | joints | reward | HER | avg d (m) | 20cm | 10cm | 5cm |"),
       std::string::npos)
       << md;
-  EXPECT_NE(md.find("| td3_a | TD3 | 1-3 | dense | no | 0.060 ± 0.010 (3) / 0.070 | "
-                    "0.990 ± 0.010 (3) / 0.980 | 0.900 ± 0.000 (3) / - | "
-                    "0.600 ± 0.100 (3) / 0.550 | 100 | 110 s | beats |"),
+  // Each cell's worst seed (the largest distance, the smallest rate) beside mean ± std.
+  EXPECT_NE(md.find("| td3_a | TD3 | 1-3 | dense | no | 0.060 ± 0.010 (3), worst 0.070 / 0.070 | "
+                    "0.990 ± 0.010 (3), worst 0.980 / 0.980 | 0.900 ± 0.000 (3), worst 0.900 / - | "
+                    "0.600 ± 0.100 (3), worst 0.500 / 0.550 | 100 | 110 s | "
+                    "matches; seeds short of the bar: 5cm: seed 1 0.500 < 0.550 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| 100 | 5.0 min | below: 5cm |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 100 | 5.0 min | below: 5cm; seeds short of the bar: avg d: seed 10 0.090 > "
+                    "0.050, 5cm: seed 10 0.400 < 0.800 |"),
+            std::string::npos)
+      << md;
   EXPECT_EQ(md.find("left out"), std::string::npos);
 }
 

@@ -289,30 +289,46 @@ bool evaluated(const EvaluationSettings& e, double threshold) {
   return false;
 }
 
+// threshold: rate pairs of `key` (thresholds among the evaluated ones, rates in [0, 1]).
+std::map<double, double> parseRates(Section& s, const char* key, const EvaluationSettings& e) {
+  std::map<double, double> out;
+  YAML::Node rates = s.raw(key);
+  if (!rates) return out;
+  if (!rates.IsMap()) fail(s.pathTo(key), "expected a mapping threshold: success rate");
+  for (const auto& kv : rates) {
+    double threshold = 0, rate = 0;
+    try {
+      threshold = kv.first.as<double>();
+      rate = kv.second.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(s.pathTo(key), "bad entry '" + YAML::Dump(kv.first) + "'");
+    }
+    const std::string where = s.pathTo(key) + "." + kv.first.as<std::string>();
+    if (!(threshold > 0.0)) fail(where, "thresholds must be positive distances in m");
+    if (!evaluated(e, threshold)) fail(where, "not one of evaluation.thresholds");
+    if (!(rate >= 0.0 && rate <= 1.0)) fail(where, "success rates must be in [0, 1]");
+    out[threshold] = rate;
+  }
+  return out;
+}
+
+std::optional<double> parseDistance(Section& s, const char* key) {
+  if (!s.has(key)) return std::nullopt;
+  double d = 0;
+  s.get<double>(key, d, nonneg, ">= 0 (m)");
+  return d;
+}
+
 PaperResult parsePaper(Section s, const EvaluationSettings& e) {
   PaperResult p;
   s.get("note", p.note);
-  if (s.has("avg_distance")) {
-    double d = 0;
-    s.get<double>("avg_distance", d, nonneg, ">= 0 (m)");
-    p.avg_distance = d;
-  }
-  if (YAML::Node rates = s.raw("success")) {
-    if (!rates.IsMap()) fail(s.pathTo("success"), "expected a mapping threshold: success rate");
-    for (const auto& kv : rates) {
-      double threshold = 0, rate = 0;
-      try {
-        threshold = kv.first.as<double>();
-        rate = kv.second.as<double>();
-      } catch (const YAML::Exception&) {
-        fail(s.pathTo("success"), "bad entry '" + YAML::Dump(kv.first) + "'");
-      }
-      const std::string key = s.pathTo("success") + "." + kv.first.as<std::string>();
-      if (!(threshold > 0.0)) fail(key, "thresholds must be positive distances in m");
-      if (!evaluated(e, threshold)) fail(key, "not one of evaluation.thresholds");
-      if (!(rate >= 0.0 && rate <= 1.0)) fail(key, "success rates must be in [0, 1]");
-      p.success[threshold] = rate;
-    }
+  p.avg_distance = parseDistance(s, "avg_distance");
+  p.success = parseRates(s, "success", e);
+  if (YAML::Node ceiling = s.raw("ceiling")) {
+    Section c(ceiling, s.pathTo("ceiling"));
+    p.ceiling_avg_distance = parseDistance(c, "avg_distance");
+    p.ceiling_success = parseRates(c, "success", e);
+    c.rejectUnknown();
   }
   s.rejectUnknown();
   return p;

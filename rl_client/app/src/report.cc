@@ -190,9 +190,11 @@ std::optional<ExperimentResult> collectExperiment(const fs::path& dir,
   return e;
 }
 
-std::string ours(const SeedStat& s) {
+// "mean ± std (n)", and the worst seed when there are several.
+std::string ours(const SeedStat& s, bool higher_is_better) {
   std::string out = fixed(s.mean, 3);
   out.append(" ± ").append(fixed(s.std, 3)).append(" (").append(std::to_string(s.n)).append(")");
+  if (s.n > 1) out.append(", worst ").append(fixed(higher_is_better ? s.min : s.max, 3));
   return out;
 }
 
@@ -226,12 +228,18 @@ std::vector<double> columnThresholds(const ReproductionReport& r) {
   return t;
 }
 
+// ", "-joined, after a separator.
+std::string listed(const char* separator, const std::vector<std::string>& items) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out.append(i ? ", " : separator).append(items[i]);
+  return out;
+}
+
 std::string verdictCell(const ExperimentResult& e) {
   std::string out = verdictName(e.verdict);
-  if (e.verdict == Verdict::kBelow) {
-    out.append(":");
-    for (std::size_t i = 0; i < e.below.size(); ++i) out.append(i ? ", " : " ").append(e.below[i]);
-  }
+  if (e.verdict == Verdict::kBelow) out.append(listed(": ", e.below));
+  if (!e.short_seeds.empty()) out.append(listed("; seeds short of the bar: ", e.short_seeds));
+  if (!e.at_ceiling.empty()) out.append(listed("; judged at ", e.at_ceiling));
   if (e.verdict == Verdict::kNoPaperNumbers && e.paper && !e.paper->note.empty()) {
     out.append(" (paper: ").append(e.paper->note).append(")");
   }
@@ -244,11 +252,11 @@ std::string row(const ExperimentResult& e, const std::vector<double>& columns) {
   std::string r;
   r.append("| ").append(e.name).append(" | ").append(e.algorithm).append(" | ").append(e.joints);
   r.append(" | ").append(e.reward).append(" | ").append(e.her ? "yes" : "no").append(" | ");
-  r.append(ours(e.avg_distance)).append(" / ").append(paper_d ? fixed(*paper_d, 3) : "-");
+  r.append(ours(e.avg_distance, false)).append(" / ").append(paper_d ? fixed(*paper_d, 3) : "-");
   for (double t : columns) {
     const SeedStat* s = atThreshold(e.success, t);
     const double* p = e.paper ? atThreshold(e.paper->success, t) : nullptr;
-    r.append(" | ").append(s ? ours(*s) : "-").append(" / ").append(p ? fixed(*p, 3) : "-");
+    r.append(" | ").append(s ? ours(*s, true) : "-").append(" / ").append(p ? fixed(*p, 3) : "-");
   }
   r.append(" | ").append(std::to_string(e.episodes)).append(" | ");
   r.append(e.wall_time_s ? duration(e.wall_time_s->mean) : "-");
@@ -265,6 +273,8 @@ SeedStat seedStat(const std::vector<double>& values) {
   double sum = 0.0;
   for (double v : values) sum += v;
   s.mean = sum / s.n;
+  s.min = *std::min_element(values.begin(), values.end());
+  s.max = *std::max_element(values.begin(), values.end());
   if (s.n < 2) return s;
   double ss = 0.0;
   for (double v : values) ss += (v - s.mean) * (v - s.mean);
@@ -286,38 +296,74 @@ const char* verdictName(Verdict v) {
   return "?";
 }
 
+namespace {
+
+// One number of the paper's row, judged: bar and ours, larger-is-better for rates.
+struct Column {
+  std::string name;
+  double paper = 0.0, bar = 0.0;
+  bool higher_is_better = true;
+  const SeedStat* ours = nullptr;
+  double paper_threshold = 0.0;  // for a rate
+};
+
+// How much worse than the bar a value is (negative: better).
+double shortfall(const Column& c, double value) {
+  return c.higher_is_better ? c.bar - value : value - c.bar;
+}
+
+void judgeColumn(const Column& c, const std::vector<SeedRun>& seeds, ExperimentResult& e) {
+  if (c.bar != c.paper) {
+    e.at_ceiling.push_back(c.name + ": the scene's ceiling " + fixed(c.bar, 3) + " (paper " +
+                           fixed(c.paper, 3) + ")");
+  }
+  if (shortfall(c, c.ours->mean) > std::max(c.ours->std, kPaperRounding)) e.below.push_back(c.name);
+  const double worst = c.higher_is_better ? c.ours->min : c.ours->max;
+  if (shortfall(c, worst) <= kPaperRounding) return;
+  // The worst seed by name, as the row shows its value.
+  std::uint64_t seed = 0;
+  for (const SeedRun& s : seeds) {
+    const double* v =
+        c.name == "avg d" ? &s.mean_distance : atThreshold(s.success, c.paper_threshold);
+    if (v && *v == worst) seed = s.seed;
+  }
+  e.short_seeds.push_back(c.name + ": seed " + std::to_string(seed) + " " + fixed(worst, 3) +
+                          (c.higher_is_better ? " < " : " > ") + fixed(c.bar, 3));
+}
+
+}  // namespace
+
 void judge(ExperimentResult& e) {
   e.below.clear();
-  int compared = 0;
-  bool no_worse = true;
-  // `shortfall`: how much worse than the paper ours is (negative: better).
-  auto compare = [&](const std::string& what, double shortfall, const SeedStat& s) {
-    ++compared;
-    if (shortfall > 0.0) no_worse = false;
-    if (shortfall > std::max(s.std, kPaperRounding)) e.below.push_back(what);
-  };
+  e.short_seeds.clear();
+  e.at_ceiling.clear();
+  std::vector<Column> columns;
   if (e.paper && e.paper->avg_distance) {
-    compare("avg d", e.avg_distance.mean - *e.paper->avg_distance, e.avg_distance);
+    const double p = *e.paper->avg_distance;
+    const double c = e.paper->ceiling_avg_distance.value_or(p);
+    columns.push_back({"avg d", p, std::max(p, c), false, &e.avg_distance, 0.0});
   }
   if (e.paper) {
     // Largest threshold first, as the table's columns.
     for (auto it = e.paper->success.rbegin(); it != e.paper->success.rend(); ++it) {
       const auto& [threshold, rate] = *it;
-      if (const SeedStat* s = atThreshold(e.success, threshold)) {
-        compare(centimetres(threshold), rate - s->mean, *s);
-      } else {
-        ++compared;
-        no_worse = false;
+      const SeedStat* s = atThreshold(e.success, threshold);
+      if (!s) {
         e.below.push_back(centimetres(threshold) + " not measured");
+        continue;
       }
+      const double* ceiling = atThreshold(e.paper->ceiling_success, threshold);
+      columns.push_back({centimetres(threshold), rate, ceiling ? std::min(rate, *ceiling) : rate,
+                         true, s, threshold});
     }
   }
-  if (compared == 0) {
+  for (const Column& c : columns) judgeColumn(c, e.seeds, e);
+  if (columns.empty() && e.below.empty()) {
     e.verdict = Verdict::kNoPaperNumbers;
   } else if (!e.below.empty()) {
     e.verdict = Verdict::kBelow;
   } else {
-    e.verdict = no_worse ? Verdict::kBeats : Verdict::kMatches;
+    e.verdict = e.short_seeds.empty() ? Verdict::kBeats : Verdict::kMatches;
   }
 }
 
@@ -341,10 +387,13 @@ std::string reproductionMarkdown(const ReproductionReport& r) {
   for (const auto& e : r.experiments) runs += e.seeds.size();
   std::string md = "# Reproduction of the paper's results table\n\n";
   md.append(std::to_string(r.experiments.size()) + " experiments, " + std::to_string(runs) +
-            " seed runs. Each cell: ours mean ± std over the seeds (number of seeds) / the "
-            "paper's value (- where the paper gives none). Verdict: *beats* when no number is "
-            "worse than the paper's, *matches* when none is worse by more than one std (or "
-            "0.0005), else *below* with the numbers that are. Train time: mean over seeds.\n\n");
+            " seed runs. Each cell: ours mean ± std over the seeds (number of seeds), the worst "
+            "seed / the paper's value (- where the paper gives none). Each number's bar is the "
+            "paper's, or the scene's measured ceiling where the paper's lies beyond it (named in "
+            "the verdict). Verdict: *beats* when every seed meets every bar (equal at three "
+            "decimals counts), *matches* when some seed does not but no mean is worse than a "
+            "bar by more than one std (or 0.0005), else *below* with the numbers that are. "
+            "Train time: mean over seeds.\n\n");
   std::string header = "| experiment | algo | joints | reward | HER | avg d (m) |";
   std::string rule = "|---|---|---|---|---|---|";
   for (double t : columns) {

@@ -119,6 +119,10 @@ struct PaperResult {
   std::optional<double> avg_distance;  // m
   std::map<double, double> success;    // threshold (m) -> success rate
   std::string note;
+  // The best this scene allows on the evaluation targets where the paper's number lies beyond
+  // it (measured, e.g. by bench/sim/a1_ceiling.cc): the bar a seed must reach there instead.
+  std::optional<double> ceiling_avg_distance;
+  std::map<double, double> ceiling_success;
 };
 
 struct ExperimentConfig {

@@ -16,6 +16,7 @@ namespace reach::agent {
 // sample of the training runs the code can produce; 0 for a single seed.
 struct SeedStat {
   double mean = 0.0, std = 0.0;
+  double min = 0.0, max = 0.0;  // the worst seed is min for a rate, max for a distance
   int n = 0;
 };
 SeedStat seedStat(const std::vector<double>& values);
@@ -41,7 +42,13 @@ struct ExperimentResult {
   std::vector<std::pair<double, SeedStat>> success;  // thresholds every seed measured
   std::optional<SeedStat> wall_time_s;               // over the seeds that recorded it
   Verdict verdict = Verdict::kNoPaperNumbers;
-  std::vector<std::string> below;  // the paper's numbers ours falls short of ("avg d", "5cm")
+  std::vector<std::string> below;  // the paper's numbers the mean falls short of ("avg d", "5cm")
+  // The columns where some seed falls short of its bar, with the worst seed:
+  // "5cm: seed 1 0.500 < 0.550".
+  std::vector<std::string> short_seeds;
+  // The columns judged against the scene's measured ceiling instead of the paper's number,
+  // which lies beyond it: "15cm: the scene's ceiling 0.974 (paper 0.985)".
+  std::vector<std::string> at_ceiling;
 };
 
 // A run directory that could not be used (no eval.json yet, a corrupt one, a bad config).
@@ -55,9 +62,11 @@ struct ReproductionReport {
   std::vector<RunProblem> problems;
 };
 
-// Per number: ours counts as matching when it is no worse than the paper's by more than one
-// std over the seeds (or by the paper's rounding, 0.0005); beating means no worse at all.
-// Only the numbers the paper reports are compared.
+// Only the numbers the paper reports are compared, each against its bar: the paper's number,
+// or the scene's measured ceiling where the paper's lies beyond it. *beats*: every seed meets
+// every bar (equal to it at the paper's three decimals counts). *matches*: some seed does not,
+// but no mean is worse than a bar by more than one std over the seeds (or 0.0005). *below*:
+// otherwise, naming the numbers.
 void judge(ExperimentResult& e);
 
 // Throws only when runs_dir is not a directory; bad runs become problems.
