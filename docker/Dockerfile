@@ -34,14 +34,13 @@ RUN /src/docker/collect-libs.sh /opt/libs/server /src/build/bin/reach-server \
       /src/build/bin/reach-health-probe \
  && /src/docker/collect-libs.sh /opt/libs/agent /src/build/bin/reach-agent
 
-# ---- web-build: reach-web on top of the build, and the page's libraries from the lockfile ----
+# ---- web-build: reach-web on top of the build ----
 FROM build AS web-build
-RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends nodejs npm \
- && rm -rf /var/lib/apt/lists/*
-COPY web /src/web
+COPY web/CMakeLists.txt /src/web/CMakeLists.txt
+COPY web/include /src/web/include
+COPY web/src /src/web/src
 RUN cmake -S /src -B /src/build && cmake --build /src/build -j "${JOBS}" --target reach-web \
  && strip /src/build/bin/reach-web
-RUN cd /src/web && npm ci --omit=dev --no-audit --no-fund --loglevel=error
 RUN /src/docker/collect-libs.sh /opt/libs/web /src/build/bin/reach-web /src/build/bin/reach-agent
 
 # ---- runtime: the base, the unprivileged user and the loader's path to the libraries ----
@@ -88,10 +87,12 @@ FROM runtime AS web
 COPY --from=web-build /opt/libs/web /usr/local/lib/reach
 RUN ldconfig
 COPY --from=web-build /src/build/bin/reach-web /src/build/bin/reach-agent /usr/local/bin/
-COPY --from=web-build /src/web/static /opt/reach/web/static
-COPY --from=web-build /src/web/node_modules/three /opt/reach/web/node_modules/three
-COPY --from=web-build /src/web/node_modules/urdf-loader /opt/reach/web/node_modules/urdf-loader
-COPY --from=web-build /src/web/node_modules/uplot /opt/reach/web/node_modules/uplot
+# The page and its three libraries as scripts/setup-web.sh installed them from the lockfile on
+# the host (run it first; npm in the image would need the host's registry access and CAs).
+COPY web/static /opt/reach/web/static
+COPY web/node_modules/three /opt/reach/web/node_modules/three
+COPY web/node_modules/urdf-loader /opt/reach/web/node_modules/urdf-loader
+COPY web/node_modules/uplot /opt/reach/web/node_modules/uplot
 COPY --from=web-build /src/robots /opt/reach/robots
 COPY --from=web-build /src/rl_client/experiments /opt/reach/rl_client/experiments
 USER 10001:10001
