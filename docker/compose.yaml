@@ -69,7 +69,8 @@ services:
     security_opt: ["no-new-privileges:true"]
     restart: "no"
 
-  # The browser front end (a profile of its own: `up` without it starts server and trainer only):
+  # The browser front end (a profile of its own: `up` without it starts server and trainer only).
+  # scripts/setup-web.sh first (the image takes the page's libraries from web/node_modules), then
   #   REACH_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml --profile web \
   #     up --build server web
   # then open http://127.0.0.1:8080/?token=$REACH_TOKEN
