@@ -27,8 +27,10 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# Starts "$@" with its output in $work/$name.log and waits for a line matching $pattern;
-# prints the first match's captured address.
+# Starts "$@" in the background (its pid kept for the cleanup) with its output in
+# $work/$name.log, waits for a line matching $pattern and sets $address to the first match.
+# Not called in a command substitution: its subshell would lose the pid.
+address=""
 start() {
   local name="$1" pattern="$2"
   shift 2
@@ -36,7 +38,7 @@ start() {
   pids+=($!)
   for _ in $(seq 600); do
     if grep -qE "$pattern" "$work/$name.log"; then
-      grep -oE "$pattern" "$work/$name.log" | head -1
+      address="$(grep -oE "$pattern" "$work/$name.log" | head -1)"
       return 0
     fi
     sleep 0.1
@@ -46,13 +48,15 @@ start() {
   exit 1
 }
 
-server="$(start server '127\.0\.0\.1:[0-9]+' "$bin/reach-server" --listen 127.0.0.1:0 --threads 2)"
+start server '127\.0\.0\.1:[0-9]+' "$bin/reach-server" --listen 127.0.0.1:0 --threads 2
+server="$address"
 mkdir -p "$work/runs"
 "$bin/reach-agent" train --config "$root/rl_client/experiments/default.yaml" \
   --out "$work/runs/finished" --server "$server" --episodes 600 \
   --set evaluation.episodes=100 >"$work/train.log" 2>&1 || { cat "$work/train.log"; exit 1; }
-url="$(start web 'http://127\.0\.0\.1:[0-9]+' "$bin/reach-web" --listen 127.0.0.1:0 \
-  --runs "$work/runs" --server "$server" --source-root "$root")"
+start web 'http://127\.0\.0\.1:[0-9]+' "$bin/reach-web" --listen 127.0.0.1:0 \
+  --runs "$work/runs" --server "$server" --source-root "$root"
+url="$address"
 mkdir -p "$out"
 node "$root/web/tests/browser_test.mjs" --url "$url" --finished-run finished --out "$out" \
   --config default --episodes 20000
