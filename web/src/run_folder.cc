@@ -32,6 +32,22 @@ bool isTrainer(pid_t pid) {
   return cmdline.find("reach-agent") != std::string::npos;
 }
 
+bool active(const agent::RunStatus& s) { return s.state == "running" || s.state == "evaluating"; }
+
+// The run's status, and whether a trainer is behind it. A trainer writes its final state just
+// before it exits, so a status read before that write and a check of the process after the exit
+// would take a clean stop for a crash: once the trainer is found gone, the file is read again.
+std::optional<agent::RunStatus> readStatus(const fs::path& dir, bool* trainer_alive) {
+  const std::string path = agent::runStatusPathOf(dir.string());
+  auto status = agent::readRunStatus(path);
+  *trainer_alive = status && active(*status) && isTrainer(status->pid);
+  if (status && active(*status) && !*trainer_alive) {
+    status = agent::readRunStatus(path);
+    *trainer_alive = status && active(*status) && isTrainer(status->pid);
+  }
+  return status;
+}
+
 bool inside(const fs::path& root, const fs::path& p) {
   const auto [r, q] = std::mismatch(root.begin(), root.end(), p.begin(), p.end());
   return r == root.end();
@@ -113,9 +129,9 @@ fs::path RunsFolder::runFile(std::string_view name, std::string_view relative) c
 }
 
 std::optional<pid_t> RunsFolder::runningPid(std::string_view name) const {
-  const auto status = agent::readRunStatus(agent::runStatusPathOf(runPath(name).string()));
-  if (!status || (status->state != "running" && status->state != "evaluating")) return {};
-  if (!isTrainer(status->pid)) return {};
+  bool alive = false;
+  const auto status = readStatus(runPath(name), &alive);
+  if (!alive) return {};
   return status->pid;
 }
 
@@ -123,8 +139,9 @@ json RunsFolder::run(std::string_view name) const {
   const fs::path dir = runPath(name);
   json r = {{"name", std::string(name)}, {"progress", nullptr}, {"pid", nullptr}};
   std::optional<agent::RunStatus> status;
+  bool alive = false;
   try {
-    status = agent::readRunStatus(agent::runStatusPathOf(dir.string()));
+    status = readStatus(dir, &alive);
   } catch (const std::exception& e) {
     r["error"] = e.what();
   }
@@ -142,8 +159,8 @@ json RunsFolder::run(std::string_view name) const {
     r["algorithm"] = status->algorithm;
     r["progress"] = progressJson(*status);
     if (!status->error.empty()) r["error"] = status->error;
-    if (state == "running" || state == "evaluating") {
-      if (isTrainer(status->pid)) {
+    if (active(*status)) {
+      if (alive) {
         r["pid"] = status->pid;
       } else {
         state = "failed";

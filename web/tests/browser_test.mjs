@@ -404,7 +404,12 @@ async function startRun(page) {
     return s === 'interrupted' || s === 'finished' || s === 'failed' ? s : null;
   }, { timeout: opt.stopTimeout * 1000, polling: 200 });
   const stopMs = Date.now() - tStop;
-  if (state === 'failed') throw new Error(`after stop the run is "failed"`);
+  if (state === 'failed') {
+    // Why, from the server: the trainer's error and the end of its log.
+    const run = await getJson(`/api/runs/${encodeURIComponent(name)}`).catch(() => ({}));
+    const log = (run.log || '').split('\n').slice(-15).join('\n');
+    throw new Error(`after stop the run is "failed": ${run.error || '(no error)'}\n${log}`);
+  }
   results.time_to_first_progress_ms = firstProgressMs;
   return {
     run: name,
