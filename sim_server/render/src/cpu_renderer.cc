@@ -144,9 +144,10 @@ std::pair<std::uint32_t, std::uint32_t> CpuRenderer::vertexSpan(const MeshRange&
 
 CpuRenderer::CpuRenderer(const std::string& why_not_gl)
     : meshes_(buildUnitMeshes()),
-      box_(meshes_.box, vertexSpan(meshes_.box)),
-      cylinder_(meshes_.cylinder, vertexSpan(meshes_.cylinder)),
-      sphere_(meshes_.sphere, vertexSpan(meshes_.sphere)),
+      // Braces: clang 14 (the fuzz build) lacks C++20's parenthesised aggregate init.
+      box_{meshes_.box, vertexSpan(meshes_.box)},
+      cylinder_{meshes_.cylinder, vertexSpan(meshes_.cylinder)},
+      sphere_{meshes_.sphere, vertexSpan(meshes_.sphere)},
       description_(why_not_gl.empty() ? "cpu rasteriser"
                                       : "cpu rasteriser (no OpenGL: " + why_not_gl + ")") {}
 
