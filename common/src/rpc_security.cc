@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace reach::rpc {
 namespace {
@@ -75,6 +76,35 @@ std::string loadToken(const std::string& token_file) {
 
 bool isLoopbackHost(std::string_view host) {
   return host == "localhost" || host == "[::1]" || host == "::1" || host.starts_with("127.");
+}
+
+HostPort splitListen(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
+    throw std::runtime_error("--listen '" + listen + "' is not HOST:PORT (e.g. 127.0.0.1:50051)");
+  }
+  HostPort hp{listen.substr(0, colon), 0};
+  try {
+    std::size_t used = 0;
+    hp.port = std::stoi(listen.substr(colon + 1), &used);
+    if (used != listen.size() - colon - 1) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw std::runtime_error("--listen '" + listen + "' has no numeric port");
+  }
+  if (hp.port < 0 || hp.port > 65535) {
+    throw std::runtime_error("--listen port " + std::to_string(hp.port) + " is not in 0..65535");
+  }
+  return hp;
+}
+
+bool constantTimeEqual(std::string_view given, std::string_view expected) {
+  // volatile: the loop must not be cut short at the first difference by the optimiser.
+  volatile unsigned char diff = given.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const char g = i < given.size() ? given[i] : '\0';
+    diff = diff | static_cast<unsigned char>(g ^ expected[i]);
+  }
+  return diff == 0;
 }
 
 }  // namespace reach::rpc

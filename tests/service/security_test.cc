@@ -255,7 +255,7 @@ TEST_F(SecurityTest, RefusesIncompleteOrContradictorySettings) {
 }
 
 TEST(TokenCompareTest, EqualOnlyForTheSameString) {
-  using service::constantTimeEqual;
+  using rpc::constantTimeEqual;
   EXPECT_TRUE(constantTimeEqual("Bearer abc", "Bearer abc"));
   EXPECT_FALSE(constantTimeEqual("Bearer abd", "Bearer abc"));
   EXPECT_FALSE(constantTimeEqual("xearer abc", "Bearer abc"));

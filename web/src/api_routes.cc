@@ -1,7 +1,5 @@
 // The reading routes of web/API.md and POST /api/try.
-#include <fstream>
-#include <sstream>
-
+#include "reach/nn/binary_io.h"
 #include "web_app.h"
 
 namespace fs = std::filesystem;
@@ -16,13 +14,6 @@ std::string contentType(const fs::path& p) {
   if (ext == ".json") return "application/json";
   if (ext == ".csv") return "text/csv";
   return "text/plain; charset=utf-8";
-}
-
-std::string fileText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 json configs(const fs::path& root) {
@@ -57,7 +48,7 @@ void addApiRoutes(httplib::Server& s, WebApp& app) {
         }));
   s.Get(R"(/api/runs/([^/]+)/files/(.+))", guarded([&](const auto& req, auto& res) {
           const fs::path f = app.runs.runFile(req.matches[1].str(), req.matches[2].str());
-          res.set_content(fileText(f), contentType(f));
+          res.set_content(nn::loadBytes(f.string()), contentType(f));
         }));
   s.Post("/api/try", guarded([&](const auto& req, auto& res) {
            sendJson(res, app.trials.run(jsonBody(req)));

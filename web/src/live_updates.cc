@@ -59,14 +59,15 @@ bool poll(WebApp& app, Watch& w, httplib::DataSink& sink) {
     sent = true;
   }
   const fs::path csv = w.dir / "metrics.csv";
+  const std::uintmax_t csv_size = size(csv);
   // At first the whole curve (rows may have arrived since the page read the run), and again
   // when a resumed run cut the file back to its checkpoint.
-  if (w.first || size(csv) < w.metrics_at) {
+  if (w.first || csv_size < w.metrics_at) {
     w.metrics_at = 0;
     if (!send(sink, "metrics", {{"reset", true}, {"rows", readMetricsFrom(csv, w.metrics_at)}}))
       return false;
     sent = true;
-  } else if (size(csv) > w.metrics_at) {
+  } else if (csv_size > w.metrics_at) {
     const json rows = readMetricsFrom(csv, w.metrics_at);
     if (!rows.empty() && !send(sink, "metrics", {{"rows", rows}})) return false;
     sent = sent || !rows.empty();

@@ -158,10 +158,9 @@ TableArea SimClient::table() {
 }
 
 bool SimClient::up() {
-  std::lock_guard lock(impl_->mu);
+  // A call of its own: the cached Spec stays (the page asks this every few seconds).
   try {
-    impl_->spec.reset();
-    impl_->fetchSpec();
+    impl_->call<v1::GetSpecRequest, v1::Spec>("GetSpec", {}, &v1::ReachSim::Stub::GetSpec);
     return true;
   } catch (const ServerError&) {
     return false;

@@ -1,10 +1,9 @@
 #include "reach/web/web_server.h"
 
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "reach/common/rpc_security.h"
+#include "reach/nn/binary_io.h"
 #include "web_app.h"
 
 namespace fs = std::filesystem;
@@ -12,26 +11,6 @@ using nlohmann::json;
 
 namespace reach::web {
 namespace {
-
-struct HostPort {
-  std::string host;
-  int port = 0;
-};
-
-HostPort splitListen(const std::string& listen) {
-  const auto colon = listen.rfind(':');
-  if (colon == std::string::npos)
-    throw std::runtime_error("--listen " + listen + ": use HOST:PORT");
-  HostPort hp{listen.substr(0, colon), 0};
-  try {
-    hp.port = std::stoi(listen.substr(colon + 1));
-  } catch (const std::exception&) {
-    throw std::runtime_error("--listen " + listen + ": the port is not a number");
-  }
-  if (hp.port < 0 || hp.port > 65535) throw std::runtime_error("--listen " + listen + ": bad port");
-  if (hp.host.size() > 2 && hp.host.front() == '[') hp.host = hp.host.substr(1, hp.host.size() - 2);
-  return hp;
-}
 
 // As reach-server: plaintext and no token only on loopback.
 void checkSecurity(const WebOptions& o, const std::string& token, bool loopback) {
@@ -55,13 +34,6 @@ void checkSecurity(const WebOptions& o, const std::string& token, bool loopback)
         "give --tls-cert and --tls-key, or --insecure on a trusted network");
 }
 
-bool sameToken(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;  // constant time: no early exit on the first wrong character
-  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
-}
-
 std::string cookieToken(const httplib::Request& req) {
   const std::string cookies = req.get_header_value("Cookie");
   const std::string key = "reach_token=";
@@ -79,11 +51,12 @@ std::string cookieToken(const httplib::Request& req) {
 void requireToken(httplib::Server& s, std::string token) {
   s.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
     const std::string auth = req.get_header_value("Authorization");
-    if (auth.starts_with("Bearer ") && sameToken(auth.substr(7), token))
+    if (auth.starts_with("Bearer ") && rpc::constantTimeEqual(auth.substr(7), token))
       return httplib::Server::HandlerResponse::Unhandled;
-    if (sameToken(cookieToken(req), token)) return httplib::Server::HandlerResponse::Unhandled;
+    if (rpc::constantTimeEqual(cookieToken(req), token))
+      return httplib::Server::HandlerResponse::Unhandled;
     if (req.path == "/" && req.has_param("token") &&
-        sameToken(req.get_param_value("token"), token)) {
+        rpc::constantTimeEqual(req.get_param_value("token"), token)) {
       res.set_header("Set-Cookie", "reach_token=" + token + "; HttpOnly; SameSite=Strict; Path=/");
       res.set_redirect("/");
       return httplib::Server::HandlerResponse::Handled;
@@ -109,12 +82,10 @@ void mountFiles(httplib::Server& s, const fs::path& root) {
     }
     mount(std::string("/vendor/") + pkg, dir);
   }
-  s.Get("/", [root](const httplib::Request&, httplib::Response& res) {
-    std::ifstream in(root / "web" / "static" / "index.html", std::ios::binary);
-    std::stringstream html;
-    html << in.rdbuf();
-    res.set_content(html.str(), "text/html; charset=utf-8");
-  });
+  s.Get("/", guarded([root](const httplib::Request&, httplib::Response& res) {
+          res.set_content(nn::loadBytes((root / "web" / "static" / "index.html").string()),
+                          "text/html; charset=utf-8");
+        }));
 }
 
 std::unique_ptr<httplib::Server> makeServer(const WebOptions& o) {
@@ -148,7 +119,7 @@ struct WebServer::Impl {
 WebServer::WebServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 std::unique_ptr<WebServer> WebServer::start(const WebOptions& o) {
-  const HostPort hp = splitListen(o.listen);
+  const rpc::HostPort hp = rpc::splitListen(o.listen);
   const std::string token = rpc::loadToken(o.token_file);
   checkSecurity(o, token, rpc::isLoopbackHost(hp.host));
   fs::create_directories(o.runs_dir);
@@ -173,9 +144,11 @@ std::unique_ptr<WebServer> WebServer::start(const WebOptions& o) {
     if (res.status == 413) return sendError(res, 413, "the request body is larger than 1 MiB");
     sendError(res, res.status, "HTTP " + std::to_string(res.status) + " for " + req.path);
   });
-  impl->host = hp.host;
-  impl->port = hp.port == 0 ? s.bind_to_any_port(hp.host)
-                            : (s.bind_to_port(hp.host, hp.port) ? hp.port : -1);
+  // The socket wants "::1", not "[::1]".
+  const bool bracketed = hp.host.size() > 2 && hp.host.front() == '[' && hp.host.back() == ']';
+  impl->host = bracketed ? hp.host.substr(1, hp.host.size() - 2) : hp.host;
+  impl->port = hp.port == 0 ? s.bind_to_any_port(impl->host)
+                            : (s.bind_to_port(impl->host, hp.port) ? hp.port : -1);
   if (impl->port < 0)
     throw std::runtime_error("reach-web: cannot listen on " + o.listen + " (in use?)");
   impl->thread = std::thread([&s] { s.listen_after_bind(); });

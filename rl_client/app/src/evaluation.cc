@@ -30,16 +30,12 @@ std::uint64_t evaluationEpisodeSeed(std::uint64_t eval_seed, int episode) {
   return Rng::derived(eval_seed, static_cast<std::uint64_t>(episode)).next();
 }
 
-namespace {
-
 TargetXyz xyzOf(const rl::MatR& goals, int col) {
   TargetXyz t{};
   const int dims = std::min<int>(static_cast<int>(goals.rows()), 3);
   for (int k = 0; k < dims; ++k) t[k] = static_cast<double>(goals(k, col));
   return t;
 }
-
-}  // namespace
 
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
                                           int episodes, std::uint64_t eval_seed,

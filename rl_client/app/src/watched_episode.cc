@@ -6,12 +6,6 @@
 namespace reach::agent {
 namespace {
 
-TargetXyz xyzOf(const rl::MatR& goals, int col) {
-  TargetXyz p{};
-  for (int r = 0; r < 3 && r < goals.rows(); ++r) p[r] = static_cast<double>(goals(r, col));
-  return p;
-}
-
 constexpr int kMaxSteps = 1000;
 
 // The observation holds single precision; the trajectory has the server's doubles, from which

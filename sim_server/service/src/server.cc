@@ -21,30 +21,6 @@ namespace {
 
 constexpr const char* kServiceName = "reach.v1.ReachSim";
 
-struct HostPort {
-  std::string host;
-  int port = 0;
-};
-
-HostPort splitListen(const std::string& listen) {
-  const auto colon = listen.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
-    throw std::runtime_error("--listen '" + listen + "' is not HOST:PORT (e.g. 127.0.0.1:50051)");
-  }
-  HostPort hp{listen.substr(0, colon), 0};
-  try {
-    std::size_t used = 0;
-    hp.port = std::stoi(listen.substr(colon + 1), &used);
-    if (used != listen.size() - colon - 1) throw std::invalid_argument("trailing characters");
-  } catch (const std::exception&) {
-    throw std::runtime_error("--listen '" + listen + "' has no numeric port");
-  }
-  if (hp.port < 0 || hp.port > 65535) {
-    throw std::runtime_error("--listen port " + std::to_string(hp.port) + " is not in 0..65535");
-  }
-  return hp;
-}
-
 std::shared_ptr<const sim::SceneConfig> loadScene(const ServerOptions& o) {
   auto scene = std::make_shared<sim::SceneConfig>(
       *sim::loadSceneConfig(o.scene_file.empty() ? sim::defaultSceneFile() : o.scene_file));
@@ -167,7 +143,7 @@ Server::~Server() {
 }
 
 std::unique_ptr<Server> Server::start(const ServerOptions& options) {
-  const HostPort hp = splitListen(options.listen);
+  const rpc::HostPort hp = rpc::splitListen(options.listen);
   checkSecurity(options, rpc::isLoopbackHost(hp.host));
   auto scene = loadScene(options);
   auto model = sim::loadRobotModel(scene->robot_urdf, scene->tool_frame);

@@ -6,16 +6,6 @@
 
 namespace reach::service {
 
-bool constantTimeEqual(std::string_view given, std::string_view expected) {
-  // volatile: the loop must not be cut short at the first difference by the optimiser.
-  volatile unsigned char diff = given.size() == expected.size() ? 0 : 1;
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    const char g = i < given.size() ? given[i] : '\0';
-    diff = diff | static_cast<unsigned char>(g ^ expected[i]);
-  }
-  return diff == 0;
-}
-
 TokenGuard::TokenGuard(v1::ReachSim::Service& inner, std::string_view token) : inner_(inner) {
   expected_ = rpc::kBearerPrefix;
   expected_ += token;
@@ -32,7 +22,7 @@ grpc::Status TokenGuard::check(const grpc::ServerContext* ctx, const char* rpc) 
     spdlog::warn("{} from {}: no token", rpc, ctx->peer());
     return {grpc::StatusCode::UNAUTHENTICATED, "this reach-server requires a token: " + kHowTo};
   }
-  if (!constantTimeEqual({it->second.data(), it->second.size()}, expected_)) {
+  if (!rpc::constantTimeEqual({it->second.data(), it->second.size()}, expected_)) {
     spdlog::warn("{} from {}: wrong token", rpc, ctx->peer());
     return {grpc::StatusCode::UNAUTHENTICATED,
             "the token in 'authorization' is not this server's; " + kHowTo};

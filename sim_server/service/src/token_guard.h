@@ -10,10 +10,6 @@
 
 namespace reach::service {
 
-// Equal strings; the time taken depends on expected's length only, not on where a
-// difference is, so the comparison does not reveal the token a prefix at a time.
-bool constantTimeEqual(std::string_view given, std::string_view expected);
-
 // Every RPC of the wrapped service is overridden here; an RPC added to the proto but not
 // to this class answers UNIMPLEMENTED, never unauthenticated.
 class TokenGuard final : public v1::ReachSim::Service {

@@ -38,6 +38,18 @@ std::string loadToken(const std::string& token_file);
 // True for localhost, 127.0.0.0/8 and ::1: the addresses a server may listen on by default.
 bool isLoopbackHost(std::string_view host);
 
+// A --listen value split at its last colon ("[::1]:50051" keeps the brackets in host).
+struct HostPort {
+  std::string host;
+  int port = 0;  // 0: any free port
+};
+// Throws std::runtime_error saying what is wrong for anything but HOST:PORT, port 0..65535.
+HostPort splitListen(const std::string& listen);
+
+// Compares a secret someone sent with the expected one in time that depends only on the
+// expected one's length (no early exit at the first wrong character).
+bool constantTimeEqual(std::string_view given, std::string_view expected);
+
 // Throws std::runtime_error (naming where it came from) unless token is acceptable.
 void checkToken(std::string_view token, std::string_view source);
 

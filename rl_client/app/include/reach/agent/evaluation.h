@@ -20,6 +20,9 @@ using TargetXyz = std::array<double, 3>;
 // target whatever the number of envs or servers.
 std::uint64_t evaluationEpisodeSeed(std::uint64_t eval_seed, int episode);
 
+// The first three goal coordinates of column col (the rest 0).
+TargetXyz xyzOf(const rl::MatR& goals, int col);
+
 // Makes env reset its next episodes onto these targets, in env order.
 using SetTargets = std::function<void(std::vector<TargetXyz>)>;
 
