@@ -173,6 +173,25 @@ TEST(CnnOnServerFrames, LearnsToFindTheCylinderAndRefinesIt) {
   EXPECT_GE(r.found, r.frames * 95 / 100);
   EXPECT_LT(r.xy.mean, 0.75 * alone.xy.mean)
       << "alone " << alone.xy.mean << ", cascade " << r.xy.mean;
+  // Blue the answer's cylinder does not explain (here a patch painted 20 px from the first
+  // answered frame's cylinder) declines the frame: wherever the CNN then points, some blue
+  // pixels lie outside its outline.
+  std::size_t answered = 0;
+  while (!r.results[answered].extraction.found()) ++answered;
+  Frame painted = test.frame(r.results[answered].index);
+  const Eigen::Vector2d at = r.results[answered].extraction.pixel;
+  const int pu = static_cast<int>(at.x()) + (at.x() < 60 ? 20 : -24);
+  const int pv = static_cast<int>(at.y()) + (at.y() < 60 ? 20 : -24);
+  for (int v = pv; v < pv + 4; ++v) {
+    for (int u = pu; u < pu + 4; ++u) {
+      std::uint8_t* px = painted.rgb.data() + 3 * (v * painted.view.width + u);
+      px[0] = px[1] = 0;
+      px[2] = 255;
+    }
+  }
+  const Extraction stray = extractor.extract(painted);
+  EXPECT_EQ(stray.status, ExtractionStatus::kNotACylinder) << statusName(stray.status);
+  EXPECT_NE(stray.why.find("blue pixels lie outside"), std::string::npos) << stray.why;
   // A frame without the target is declined.
   const Extraction none = extractor.extract(test.loadFrame(test.backgroundFiles().front()));
   EXPECT_FALSE(none.found()) << statusName(none.status);

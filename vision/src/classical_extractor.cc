@@ -251,9 +251,6 @@ namespace {
 int differenceAt(const std::uint8_t* p, const std::uint8_t* b) {
   return std::abs(p[0] - b[0]) + std::abs(p[1] - b[1]) + std::abs(p[2] - b[2]);
 }
-bool targetColoured(const std::uint8_t* p, const ClassicalConfig& c) {
-  return p[2] - std::max(p[0], p[1]) > c.min_blue_excess;
-}
 
 // The hot path's one pass: target = differs from the background and has the target's colour.
 // The colour test comes first, as almost every pixel fails it.
@@ -264,7 +261,7 @@ void targetMask(const Frame& f, const std::vector<std::uint8_t>& bg, const Class
   const std::uint8_t* p = f.rgb.data();
   const std::uint8_t* b = bg.data();
   for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
-    target[i] = targetColoured(p, c) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
+    target[i] = targetColoured(p, c.min_blue_excess) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
   }
 }
 
@@ -284,7 +281,7 @@ void computeMasks(const Frame& f, const std::vector<std::uint8_t>& bg, const Cla
   for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
     const int d = differenceAt(p, b);
     const bool changed = d > c.changed_threshold;
-    const bool blue = targetColoured(p, c);
+    const bool blue = targetColoured(p, c.min_blue_excess);
     st.difference[i] = static_cast<std::uint8_t>(d / 3);
     st.changed[i] = changed ? 255 : 0;
     st.target[i] = changed && blue ? 255 : 0;

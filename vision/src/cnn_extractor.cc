@@ -1,10 +1,12 @@
 #include "reach/vision/cnn_extractor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
 
 #include "reach/nn/archive_file.h"
+#include "reach/vision/scene_colours.h"
 
 namespace reach::vision {
 namespace {
@@ -69,6 +71,65 @@ Eigen::Vector2i CnnExtractor::refine(const Frame& frame, const Eigen::Vector2d& 
   return origin;
 }
 
+ColourCheck CnnExtractor::checkColours(const Frame& frame, const Extraction& answer) {
+  ColourCheck c;
+  // A lying cylinder's yaw is not among the CNN's answers: at any yaw its outline lies within
+  // the disc its farthest rim point sweeps and holds the disc of its radius.
+  double outer = 0, inner = 0;
+  if (answer.lying) {
+    const auto pixelsAway = [&](double metres) {
+      const auto p = frame.view.project(answer.position + Eigen::Vector3d(metres, 0, 0));
+      return p ? (*p - answer.pixel).norm() : 0.0;
+    };
+    outer = pixelsAway(std::hypot(0.5 * geometry_.length, geometry_.radius));
+    inner = pixelsAway(geometry_.radius);
+  } else {
+    const CylinderPose pose = uprightAt(geometry_, answer.position.x(), answer.position.y());
+    if (!projector_.project(frame.view, geometry_, pose, &outline_) ||
+        !projector_.projectEnd(frame.view, geometry_, pose, 0.5, &cap_)) {
+      return c;
+    }
+  }
+  const double margin = config_.contradiction_margin;
+  const auto distance = [&](const Eigen::Vector2d& q) {  // signed: negative inside
+    return answer.lying ? (q - answer.pixel).norm() - outer : outline_.signedDistance(q);
+  };
+  // Every blue pixel (few: the cylinder's), then the pixels of the outline's box.
+  cap_levels_.clear();
+  const int w = frame.view.width, h = frame.view.height;
+  const std::uint8_t* p = frame.rgb.data();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u, p += 3) {
+      if (!targetColoured(p)) continue;
+      const Eigen::Vector2d q(u + 0.5, v + 0.5);
+      ++c.blue;
+      c.stray_blue += distance(q) > margin;
+      if (!answer.lying && cap_.signedDistance(q) < -margin) cap_levels_.push_back(p[2]);
+    }
+  }
+  const Eigen::Vector2d lo =
+      answer.lying ? (answer.pixel.array() - inner).matrix() : outline_.lower();
+  const Eigen::Vector2d hi =
+      answer.lying ? (answer.pixel.array() + inner).matrix() : outline_.upper();
+  for (int v = std::max(0, static_cast<int>(lo.y())); v < std::min(h, static_cast<int>(hi.y()) + 1);
+       ++v) {
+    for (int u = std::max(0, static_cast<int>(lo.x()));
+         u < std::min(w, static_cast<int>(hi.x()) + 1); ++u) {
+      const Eigen::Vector2d q(u + 0.5, v + 0.5);
+      const double inside = answer.lying ? inner - (q - answer.pixel).norm() : -distance(q);
+      if (inside <= margin) continue;
+      ++c.inner;
+      c.bare_table += tableColoured(frame.rgb.data() + 3 * (v * w + u));
+    }
+  }
+  c.cap_blue = static_cast<int>(cap_levels_.size());
+  if (c.cap_blue > 0) {
+    const int brightest = *std::max_element(cap_levels_.begin(), cap_levels_.end());
+    for (const std::uint8_t b : cap_levels_) c.uneven_cap += b < brightest - config_.cap_tolerance;
+  }
+  return c;
+}
+
 Extraction CnnExtractor::extract(const Frame& frame) {
   frame.validate();
   const CnnConfig& c = model_.locator.config();
@@ -113,6 +174,25 @@ Extraction CnnExtractor::extract(const Frame& frame) {
         "the CNN's attention is spread over " + std::to_string(std::lround(spread)) + " pixels";
   } else {
     out.status = ExtractionStatus::kFound;
+    const ColourCheck c = checkColours(frame, out);
+    const auto contradicts = [&](int n, int of) {
+      return n >= config_.min_contradicted && n > config_.max_contradicted_share * of;
+    };
+    const char* pose = out.lying ? "lying" : "upright";
+    if (contradicts(c.stray_blue, c.blue)) {
+      out.status = ExtractionStatus::kNotACylinder;
+      out.why = std::to_string(c.stray_blue) + " of the frame's " + std::to_string(c.blue) +
+                " blue pixels lie outside the " + pose + " cylinder the CNN places";
+    } else if (contradicts(c.bare_table, c.inner)) {
+      out.status = ExtractionStatus::kNotACylinder;
+      out.why = std::to_string(c.bare_table) + " of the " + std::to_string(c.inner) +
+                " pixels inside the " + pose + " cylinder the CNN places show bare table";
+    } else if (c.uneven_cap >= config_.min_contradicted &&
+               c.uneven_cap > config_.max_uneven_cap_share * c.cap_blue) {
+      out.status = ExtractionStatus::kNotACylinder;
+      out.why = std::to_string(c.uneven_cap) + " of the " + std::to_string(c.cap_blue) +
+                " blue pixels of the cap the CNN places are shaded: not an upright cylinder";
+    }
   }
   return out;
 }

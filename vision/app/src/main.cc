@@ -75,15 +75,17 @@ struct ExtractArgs {
   std::string data, background_data, method = "classical", json, model, csv;
   std::size_t limit = 0;
   int show_worst = 0;
+  CnnExtractorConfig cnn;
 };
 
 // classical: the data set's (or --background-data's) background; cnn: a trained model.
 std::unique_ptr<TargetExtractor> makeExtractor(const std::string& method, const Dataset& data,
                                                const std::string& background_data,
-                                               const std::string& model) {
+                                               const std::string& model,
+                                               const CnnExtractorConfig& cnn = {}) {
   if (method == "cnn") {
     if (model.empty()) throw std::invalid_argument("--method cnn needs --model FILE");
-    return std::make_unique<CnnExtractor>(loadCnnModel(model), data.info().geometry);
+    return std::make_unique<CnnExtractor>(loadCnnModel(model), data.info().geometry, cnn);
   }
   const Dataset bg_data = background_data.empty() ? data : Dataset::open(background_data);
   return std::make_unique<ClassicalExtractor>(backgroundOf(bg_data), data.info().geometry);
@@ -91,7 +93,7 @@ std::unique_ptr<TargetExtractor> makeExtractor(const std::string& method, const 
 
 int runExtract(const ExtractArgs& a) {
   const Dataset data = Dataset::open(a.data);
-  auto extractor = makeExtractor(a.method, data, a.background_data, a.model);
+  auto extractor = makeExtractor(a.method, data, a.background_data, a.model, a.cnn);
   const ExtractionReport r = evaluateExtractor(*extractor, data, a.limit);
   std::printf(
       "| extractor | frames | declined | x mean / p95 / max (mm) | y mean / p95 / max (mm) | "
@@ -370,6 +372,13 @@ int main(int argc, char** argv) {
   extract->add_option("--json", ex.json, "write the summary here");
   extract->add_option("--csv", ex.csv, "write every frame's result here");
   extract->add_option("--show-worst", ex.show_worst, "print the N frames with the largest errors");
+  extract->add_option("--cnn-min-visible", ex.cnn.min_visible_fraction,
+                      "the CNN declines frames it sees less of than this share of the cylinder");
+  extract->add_option("--cnn-max-spread", ex.cnn.max_spread,
+                      "the CNN declines frames its attention spreads over more pixels than this");
+  extract->add_option("--cnn-max-contradicted", ex.cnn.max_contradicted_share,
+                      "the CNN declines frames where more than this share of the blue pixels "
+                      "lie outside the cylinder it places, or of its inside shows bare table");
   TrainArgs tr;
   auto* train = app.add_subcommand("train-cnn", "train the CNN extractor on data sets");
   train->add_option("--data", tr.data, "data set folders (their frames and backgrounds)")

@@ -12,12 +12,13 @@
 #include "reach/vision/background_model.h"
 #include "reach/vision/cylinder_silhouette.h"
 #include "reach/vision/extraction.h"
+#include "reach/vision/scene_colours.h"
 
 namespace reach::vision {
 
 struct ClassicalConfig {
   int changed_threshold = 30;   // sum over R, G, B of |frame - background| above: changed
-  int min_blue_excess = 40;     // B - max(R, G) above: the target's colour
+  int min_blue_excess = kDefaultMinBlueExcess;  // B - max(R, G) above: the target's colour
   int min_blob_pixels = 3;      // smaller components are ignored
   double cap_brightness = 0.8;  // of the blob's brightest pixel: on the upright cylinder's cap
   int flat_cap_levels = 8;      // the cap's brightness range (of 255) for a flat, upright cap
