@@ -4,11 +4,13 @@
 # (fuzz/corpus/TARGET/) and keeps what it finds in build-fuzz/corpus/TARGET/ (merge inputs worth
 # keeping into the repo's corpus by hand, with the fix they found). Crashes are written to
 # build-fuzz/crashes/TARGET/; the run fails on the first one. Prints the executions run.
-# Usage: scripts/fuzz.sh TARGET SECONDS     targets: ls fuzz/*_fuzz.cc
+# With RUNS it stops after that many executions, or after SECONDS, whichever comes first.
+# Usage: scripts/fuzz.sh TARGET SECONDS [RUNS]     targets: ls fuzz/*_fuzz.cc
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 target="${1:?usage: scripts/fuzz.sh TARGET SECONDS}"
-seconds="${2:?usage: scripts/fuzz.sh TARGET SECONDS}"
+seconds="${2:?usage: scripts/fuzz.sh TARGET SECONDS [RUNS]}"
+runs="${3:--1}"
 build="${REACH_FUZZ_BUILD:-$root/build-fuzz}"
 if [ ! -f "$root/fuzz/${target}_fuzz.cc" ]; then
   echo "no fuzz target $target; there are: $(cd "$root/fuzz" && ls ./*_fuzz.cc | sed 's|./||; s|_fuzz.cc||' | tr '\n' ' ')" >&2
@@ -32,7 +34,8 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # 2 GB of memory and 1 GB per allocation at most: a file that asks for more is a finding.
 status=0
-"$build/bin/${target}_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+t0=$SECONDS
+"$build/bin/${target}_fuzz" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
   -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$crashes/" \
   "$corpus" "$root/fuzz/corpus/$target" >"$build/$target.log" 2>&1 || status=$?
 grep -E "^(#[0-9]+ +(INITED|DONE)|stat::number_of_executed_units|stat::average_exec_per_sec|==[0-9]+==ERROR|SUMMARY)" \
@@ -41,4 +44,4 @@ if [ "$status" -ne 0 ]; then
   echo "fuzz.sh $target: a finding (exit $status); see $build/$target.log and $crashes/" >&2
   exit 1
 fi
-echo "fuzz.sh $target: no finding in $seconds s"
+echo "fuzz.sh $target: no finding in $((SECONDS - t0)) s"

@@ -22,7 +22,12 @@ case "$kind" in
   tsan)
     sanitize="thread"
     targets=(--target service_test --target rl_test --target agent_env_test --target reach-server)
-    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+    # Debian's gRPC, Abseil, Protobuf and OpenSSL are not built with -fsanitize=thread: TSan
+    # sees their memory accesses only through its interceptors (memcpy, malloc, ...) and none of
+    # their synchronisation, so every hand-off inside them reads as a race (some 1800 reports in
+    # service_test alone). ignore_noninstrumented_modules keeps the interceptors to accesses
+    # from Reach's own (instrumented) code; what remains of gRPC's is in tsan.supp.
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$supp/tsan.supp"
     ;;
   *)
     echo "usage: scripts/sanitize.sh asan|tsan [build-dir]" >&2
@@ -32,6 +37,8 @@ esac
 build="${2:-$root/build-$kind}"
 
 "$root/scripts/install-deps.sh"
+# The sanitizer itself, with these options, must report a planted bug.
+"$root/scripts/sanitizers/self_check.sh" "$kind"
 # -O1 -g1: reports with line numbers at a build time that fits CI on 2 cores.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON \
   -DREACH_BUILD_BENCH=OFF -DREACH_SANITIZE="$sanitize" \
