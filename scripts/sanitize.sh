@@ -5,10 +5,22 @@
 #         thread, sessions touched from many RPCs at once), async stepping and GrpcVecEnv.
 # Any report fails the run (halt_on_error, no recovery). Suppressions live in
 # scripts/sanitizers/, each with the reason beside it.
-# Usage: scripts/sanitize.sh asan|tsan [build-dir]   (default: build-asan / build-tsan)
+# --skip-learning (asan): without the 26 learning tests (agents trained until they meet a
+# success rate, on the toy arm or from frames: under ASan they take most of the suite's time on
+# 2 cores, some 20 minutes, running code the shorter tests run too); what .ci/run uses. The
+# whole suite: without it.
+# Usage: scripts/sanitize.sh asan|tsan [--skip-learning] [build-dir]
+#        (default build-dir: build-asan / build-tsan)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-kind="${1:?usage: scripts/sanitize.sh asan|tsan [build-dir]}"
+kind="${1:?usage: scripts/sanitize.sh asan|tsan [--skip-learning] [build-dir]}"
+shift
+skip=()
+if [ "${1:-}" = "--skip-learning" ]; then
+  # The tests that train an agent until it meets a success rate, and their generic-GEMM twins.
+  skip=(-E 'PixelActor\.(Learns|Symmetric)|SolvesOneStepToyArm|SacWithCloningSolves|StillLearns|StillSolves|MissesFarLess|RefinedExplorationActs|Td3WithHerLearnsToReach|LatentAgent\.TrainsOnFrames|LearnsOnReachServer')
+  shift
+fi
 supp="$root/scripts/sanitizers"
 case "$kind" in
   asan)
@@ -34,7 +46,7 @@ case "$kind" in
     exit 2
     ;;
 esac
-build="${2:-$root/build-$kind}"
+build="${1:-$root/build-$kind}"
 
 "$root/scripts/install-deps.sh"
 # The sanitizer itself, with these options, must report a planted bug.
@@ -45,7 +57,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1"
 cmake --build "$build" -j "${REACH_JOBS:-$(nproc)}" "${targets[@]}"
 if [ "$kind" = asan ]; then
-  ctest --test-dir "$build" --output-on-failure --timeout 1200
+  ctest --test-dir "$build" --output-on-failure --timeout 1200 "${skip[@]}"
 else
   "$build/bin/service_test"
   "$build/bin/agent_env_test"
