@@ -40,6 +40,10 @@ t0=$SECONDS
   "$corpus" "$root/fuzz/corpus/$target" >"$build/$target.log" 2>&1 || status=$?
 grep -E "^(#[0-9]+ +(INITED|DONE)|stat::number_of_executed_units|stat::average_exec_per_sec|==[0-9]+==ERROR|SUMMARY)" \
   "$build/$target.log" || true
+if [ "$status" -eq 72 ]; then  # libFuzzer's exit code when interrupted (SIGINT/SIGTERM)
+  echo "fuzz.sh $target: interrupted after $((SECONDS - t0)) s, no finding so far" >&2
+  exit 1
+fi
 if [ "$status" -ne 0 ]; then
   echo "fuzz.sh $target: a finding (exit $status); see $build/$target.log and $crashes/" >&2
   exit 1
