@@ -23,6 +23,9 @@
 # 10 cm 1.000; the policy alone (eval --refine-iterations 0) 0.0105/0.0103/0.0097 m. Without
 # refined exploration 0.0073/0.0091/0.0091 m (1 cm 0.83/0.80/0.73), the policy alone then
 # 0.0119/0.0136/0.0146 m (1 cm 0.49/0.55/0.43).
+# With refine_restart (2026-12-21; the refinement also starts from the replay's best outcome,
+# in exploration too, so training changed): avg d 0.0053/0.0048/0.0048 m, 2 cm
+# 0.964/0.974/0.964, 1 cm 0.888/0.912/0.908; the policy alone 0.010/0.010/0.012 m.
 # Refined exploration (avg d, seeds 1/2/3): fraction 0.5, noise 0.02 0.0058/0.0068/0.0053;
 # 0.005 0.0051/0.0057/0.0051; fraction 1 (noise 0.02) 0.0085/0.0085/0.0075; noise 0.01, 0.3
 # 0.0054/0.0073/0.0055; 0.7 0.0052/0.0062/0.0055. It costs ~3 % of the wall time (0.3 ms
@@ -67,6 +70,7 @@ hyperparameters:
   entropy_coef: 0.007 # the paper's fixed coefficient
   policy_average: 0.002  # deterministic actions from a Polyak average of the actor (see above)
   refine_iterations: 3  # deterministic actions refined on the replay's local model (see above)
+  refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
   refine_explore_fraction: 0.5  # half the exploration actions refined + noise (see above)
   refine_explore_noise: 0.01
 her:

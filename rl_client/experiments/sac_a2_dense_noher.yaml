@@ -26,6 +26,7 @@ hyperparameters:
   entropy_coef: 0.007
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
   refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
+  refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
 her:
   strategy: none
   # Reach's recipe: tolerance relabelling (rl/her.h). Not hindsight: the looser thresholds

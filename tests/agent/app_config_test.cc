@@ -46,6 +46,7 @@ TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {
   // at 2-3 cm in the tuning runs.
   EXPECT_EQ(c.curriculum.type, CurriculumType::kEvaluation);
   EXPECT_EQ(c.hp.refine_iterations, 3);  // final actions refined on the replay
+  EXPECT_TRUE(c.hp.refine_restart);      // and from the replay's best outcome
 }
 
 TEST(ExperimentConfig, ReadsEverySection) {
@@ -137,6 +138,11 @@ TEST(ExperimentConfig, RefinementNeedsOneStepEpisodesAndNoEarlierStageInTheRepla
             std::string::npos);
   EXPECT_NE(errorOf("hyperparameters: {refine_explore_fraction: 0.5}\n")
                 .find("refine_iterations: > 0 needed by refine_explore_fraction"),
+            std::string::npos);
+  // Off unless asked for: older checkpoints evaluate as they did.
+  EXPECT_FALSE(
+      parseExperimentConfig("hyperparameters: {refine_iterations: 3}\n").hp.refine_restart);
+  EXPECT_NE(errorOf("hyperparameters: {refine_restart: maybe}\n").find("refine_restart"),
             std::string::npos);
   EXPECT_NE(errorOf("hyperparameters: {refine_iterations: 3, refine_explore_fraction: 2}\n")
                 .find("refine_explore_fraction"),

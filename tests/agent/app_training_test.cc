@@ -207,9 +207,9 @@ TEST(Trainer, StagesContinueOrRestartTheAgent) {
   EXPECT_EQ(toys.envsMade(), 3);
 }
 
-// reach-agent eval --refine-iterations N: the override goes through the config checks, and 0
-// evaluates the policy alone even where the config also explores with refined actions.
-TEST(Checkpoint, EvaluationOverridesTheRefinement) {
+// reach-agent eval --refine-iterations N and --set: the overrides go through the config checks,
+// and 0 iterations evaluate the policy alone even where the config also explores refined.
+TEST(Checkpoint, EvaluationOverridesTheConfig) {
   std::string yaml = kToyYaml;
   const std::string lr = "lr: 1.0e-3}";
   yaml.replace(yaml.find(lr), lr.size(),
@@ -225,6 +225,14 @@ TEST(Checkpoint, EvaluationOverridesTheRefinement) {
   o.refine_iterations = 0;
   EXPECT_EQ(evaluateCheckpoint(r.checkpoint_dir, toys, o).refine_iterations, 0);
   o.refine_iterations = 101;  // out of range: the parser's error, not a silent value
+  EXPECT_THROW(evaluateCheckpoint(r.checkpoint_dir, toys, o), std::invalid_argument);
+  // reach-agent eval --set: any value of the checkpoint's config, through the same checks.
+  EXPECT_FALSE(loadCheckpointAgent(r.checkpoint_dir, toys).config.hp.refine_restart);
+  EXPECT_TRUE(loadCheckpointAgent(r.checkpoint_dir, toys, std::nullopt, {},
+                                  {"hyperparameters.refine_restart=true"})
+                  .config.hp.refine_restart);
+  o.refine_iterations = std::nullopt;
+  o.sets = {"hyperparameters.refine_restart=maybe"};
   EXPECT_THROW(evaluateCheckpoint(r.checkpoint_dir, toys, o), std::invalid_argument);
 }
 

@@ -108,6 +108,44 @@ TEST(LocalRefiner, PoolOfTheFirstScanGivesTheFullScansNeighbours) {
   }
 }
 
+// A policy on the wrong branch (the base turned half a turn away: the hand on the far side of
+// the shoulder) is decimetres off, beyond any local step. With restart, the replay's best
+// outcome is refined too and wins; without, the action stays far off. Where the policy's action
+// is already close, restart changes nothing that matters.
+TEST(LocalRefiner, RestartFromTheReplaysBestOutcomeLeavesAWrongBranch) {
+  const ReplayBuffer rb = toyReplay(16000, 7);
+  RefineConfig restart = on();
+  restart.restart = true;
+  LocalRefiner plain(2, 2, on()), restarting(2, 2, restart);
+  Rng rng(8);
+  double plain_miss = 0, restart_miss = 0, near_plain = 0, near_restart = 0;
+  const int goals = 100;
+  for (int k = 0; k < goals; ++k) {
+    VecR exact(2);
+    exact << static_cast<Real>(rng.uniform(-0.4, 0.4)), static_cast<Real>(rng.uniform(-0.6, 0.6));
+    const VecR goal = outcome(exact).cast<Real>();
+    VecR far = exact;
+    far[0] += 1.0f;  // the base half a turn away
+    VecR a = far, b = far;
+    plain.refine(rb, goal, a);
+    restarting.refine(rb, goal, b);
+    plain_miss += (outcome(a) - goal.cast<double>()).norm();
+    restart_miss += (outcome(b) - goal.cast<double>()).norm();
+    VecR c = exact, d = exact;
+    c[1] += 0.02f;
+    d[1] += 0.02f;
+    plain.refine(rb, goal, c);
+    restarting.refine(rb, goal, d);
+    near_plain += (outcome(c) - goal.cast<double>()).norm();
+    near_restart += (outcome(d) - goal.cast<double>()).norm();
+  }
+  std::printf("wrong branch: mean miss %.4f m refined, %.5f m with restart; near: %.5f / %.5f m\n",
+              plain_miss / goals, restart_miss / goals, near_plain / goals, near_restart / goals);
+  EXPECT_GT(plain_miss / goals, 0.2);
+  EXPECT_LT(restart_miss / goals, 0.005);
+  EXPECT_LT(near_restart, near_plain * 1.1);
+}
+
 TEST(LocalRefiner, UnreachableGoalKeepsTheActionInBounds) {
   const ReplayBuffer rb = toyReplay(4000, 3);
   LocalRefiner refiner(2, 2, on());

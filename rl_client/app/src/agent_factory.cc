@@ -41,6 +41,7 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.refine.trust = hp.refine_trust;
   a.refine.explore_fraction = hp.refine_explore_fraction;
   a.refine.explore_noise = hp.refine_explore_noise;
+  a.refine.restart = hp.refine_restart;
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

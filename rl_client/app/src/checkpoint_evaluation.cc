@@ -112,8 +112,8 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
 }
 
 CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
-                                    std::optional<int> refine_iterations,
-                                    std::string latent_model) {
+                                    std::optional<int> refine_iterations, std::string latent_model,
+                                    const std::vector<std::string>& extra_sets) {
   const auto located = CheckpointDir::locate(dir);
   if (!located) throw std::runtime_error("no checkpoint (MANIFEST.json) in " + dir);
   const auto files = CheckpointDir(*located).latest();
@@ -126,6 +126,7 @@ CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
     // An evaluation does not explore: refined exploration must not veto the policy alone.
     if (*refine_iterations == 0) sets.push_back("hyperparameters.refine_explore_fraction=0");
   }
+  sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   CheckpointAgent a;
   a.config = parseExperimentConfig(yaml, sets);
   a.space = agentSpaceForStage(a.config, files->stage);
@@ -150,7 +151,7 @@ EnvRequest CheckpointAgent::envRequest() const {
 }
 
 EvalReport evaluateCheckpoint(const std::string& dir, EnvProvider& envs, EvalOptions o) {
-  CheckpointAgent a = loadCheckpointAgent(dir, envs, o.refine_iterations, o.latent_model);
+  CheckpointAgent a = loadCheckpointAgent(dir, envs, o.refine_iterations, o.latent_model, o.sets);
   o.latent_model = a.latent_model;
   if (o.out_dir.empty()) o.out_dir = (fs::path(a.run_dir) / "eval").string();
   if (o.metrics_csv.empty()) o.metrics_csv = metricsCsvOf(a.run_dir);

@@ -113,6 +113,7 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
   s.get<double>("refine_trust", hp.refine_trust, positive, "> 0");
   s.get<double>("refine_explore_fraction", hp.refine_explore_fraction, fraction, "in [0, 1]");
   s.get<double>("refine_explore_noise", hp.refine_explore_noise, nonneg, ">= 0");
+  s.get<bool>("refine_restart", hp.refine_restart);
   s.get<std::string>(
       "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
       "q or success");

@@ -225,7 +225,8 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
 }
 
 int runEval(const std::string& checkpoint, std::optional<int> episodes,
-            std::optional<int> refine_iterations, const ImageArgs& image, const CommonArgs& c) {
+            std::optional<int> refine_iterations, const std::vector<std::string>& sets,
+            const ImageArgs& image, const CommonArgs& c) {
   using namespace reach::agent;
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kEvaluation)));
   ReachEnvProvider envs(servers.addresses, c.security);
@@ -234,6 +235,7 @@ int runEval(const std::string& checkpoint, std::optional<int> episodes,
   e.episodes = episodes;
   e.seed = c.seed;
   e.refine_iterations = refine_iterations;
+  e.sets = sets;
   e.target_from = image.target_from;
   e.cnn_model = image.cnn_model;
   printReport(evaluateCheckpoint(checkpoint, envs, e));
@@ -290,6 +292,10 @@ int main(int argc, char** argv) {
                    "local-model refinement steps per action (default: the config's; 0: the "
                    "policy alone)")
       ->check(CLI::Range(0, 100));
+  std::vector<std::string> eval_sets;
+  eval->add_option("--set", eval_sets,
+                   "override a value of the checkpoint's config: key.path=value (e.g. "
+                   "hyperparameters.refine_restart=true)");
   eval->add_option("--local-threads", common.local_threads,
                    "BatchStep threads of the local reach-server (default: cores - 1)")
       ->check(CLI::Range(1, 256));
@@ -319,7 +325,7 @@ int main(int argc, char** argv) {
     if (!*report) resolveSecurity(common);
     if (*train) return runTrain(targs, common);
     if (*report) return runReport(report_runs, report_out);
-    return runEval(checkpoint, eval_episodes, refine_iterations, image, common);
+    return runEval(checkpoint, eval_episodes, refine_iterations, eval_sets, image, common);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "reach-agent: %s\n", e.what());
     return 1;

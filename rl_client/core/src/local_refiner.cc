@@ -43,6 +43,7 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   miss_.resize(goal_dim);
   a_.resize(action_dim);
   best_a_.resize(action_dim);
+  refined_.resize(action_dim);
   delta_.resize(action_dim);
   coeff_.resize(goal_dim);
   // Sized by factorising an identity of each size: LDLT(size) leaves its status unset, and
@@ -159,23 +160,56 @@ void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
   if (norm > limit) delta_ *= limit / norm;
 }
 
-void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired,
-                          MatRef<Real> action) {
-  if (!active(replay)) return;
-  a_ = action.col(0).cast<double>();
-  g_ = desired.col(0).cast<double>();
+int LocalRefiner::nearestOutcome(const ReplayBuffer& replay, const Eigen::VectorXd& g,
+                                 double* dist_out) const {
+  const int n = replay.size();
+  const bool skip_invalid = replay.validCount() < n;
+  int best = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    const double d2 = (replay.next_achieved.col(i).cast<double>() - g).squaredNorm();
+    if (d2 < best_d2 && (!skip_invalid || replay.episodeLength(i) > 0)) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  *dist_out = std::sqrt(best_d2);
+  return best;
+}
+
+double LocalRefiner::descend(const ReplayBuffer& replay, double* start_miss) {
   double best_miss = std::numeric_limits<double>::infinity();
   // One fit more than steps: the last one only judges the last step.
   for (int it = 0; it <= config_.iterations; ++it) {
     const double radius2 = findNeighbours(replay, a_, it == 0);
     fitModel(replay, a_, radius2);
     const double miss = (g_ - offset_).norm();
+    if (it == 0 && start_miss) *start_miss = miss;
     if (!(miss < best_miss)) break;
     best_miss = miss;
     best_a_ = a_;
     if (it == config_.iterations) break;
     solveStep(g_, config_.trust * std::sqrt(radius2));
     a_ = (a_ + delta_).cwiseMax(-1.0).cwiseMin(1.0);
+  }
+  return best_miss;
+}
+
+void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired,
+                          MatRef<Real> action) {
+  if (!active(replay)) return;
+  a_ = action.col(0).cast<double>();
+  g_ = desired.col(0).cast<double>();
+  double policy_miss = 0;
+  const double refined_miss = descend(replay, &policy_miss);
+  if (config_.restart) {
+    double replayed_miss = 0;
+    const int slot = nearestOutcome(replay, g_, &replayed_miss);
+    if (slot >= 0 && replayed_miss < policy_miss) {
+      refined_ = best_a_;
+      a_ = replay.action.col(slot).cast<double>();
+      if (!(descend(replay) < refined_miss)) best_a_ = refined_;
+    }
   }
   action.col(0) = best_a_.cast<Real>();
 }

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "reach/agent/env_provider.h"
 #include "reach/agent/evaluation.h"
@@ -22,6 +23,9 @@ struct EvalOptions {
   std::optional<double> training_wall_time_s;  // recorded in eval.json when known
   // Overrides the config's refine_iterations (rl/local_refiner.h); 0: the policy alone.
   std::optional<int> refine_iterations;
+  // key.path=value overrides of the checkpoint's config, as train --set (after
+  // refine_iterations), e.g. hyperparameters.refine_restart=true.
+  std::vector<std::string> sets;
   // Where the agent's target comes from: "truth" (the simulator), or the top-view camera
   // through "classical" extraction or a trained "cnn" (cnn_model: its file).
   std::string target_from = "truth";
@@ -55,10 +59,12 @@ struct CheckpointAgent {
 };
 
 // From a checkpoint directory (as CheckpointDir::locate accepts); refine_iterations overrides
-// the config's (0: the policy alone); latent_model empty: the run's own.
+// the config's (0: the policy alone); latent_model empty: the run's own; sets: further
+// key.path=value overrides.
 CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
                                     std::optional<int> refine_iterations = std::nullopt,
-                                    std::string latent_model = {});
+                                    std::string latent_model = {},
+                                    const std::vector<std::string>& sets = {});
 
 // Rebuilds the agent from a checkpoint directory (as CheckpointDir::locate accepts) and
 // evaluates it; out_dir defaults to the run directory's eval/.

@@ -33,6 +33,8 @@ struct Hyperparameters {
   double refine_damping = 1e-2, refine_trust = 0.3;
   // Refined exploration (rl/local_refiner.h): share of exploration actions, their noise.
   double refine_explore_fraction = 0.0, refine_explore_noise = 0.01;
+  // Start the refinement from the replay's best outcome when it beats the policy's.
+  bool refine_restart = false;
   std::string bc_filter = "q";  // q (critics rate the replayed action higher) | success
   // Learning rates fall linearly over each stage to this fraction of lr (1: constant).
   double lr_final_fraction = 1.0;

@@ -20,6 +20,9 @@
 // precision left is the affine model's curvature error over neighbourhoods ~0.15 action units wide
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
+// With restart (RefineConfig::restart), the replay's best outcome for the goal is refined too:
+// it took the paper table's rows with every seed at the paper from 11 to 14 of 17
+// (docs/reproduction.md), by fixing targets that a policy on the wrong branch missed by 20 cm.
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cstdint>
@@ -54,6 +57,13 @@ struct RefineConfig {
   // replay gathers outcomes near the solutions, where the local models need them; 0: off.
   double explore_fraction = 0.0;
   double explore_noise = 0.01;
+  // Start from the replay's best outcome when it beats the policy's: a policy can settle on
+  // the wrong inverse-kinematics branch for a few goals (a base joint held at its limit while
+  // the goal lies past it) and miss them by decimetres, where no local step helps. The replayed
+  // action whose achieved goal lies nearest the desired one is refined too when that outcome
+  // is nearer than the model predicts for the policy's action, and the better of the two
+  // refined actions is kept.
+  bool restart = false;
   bool enabled() const { return iterations > 0; }
 };
 
@@ -87,6 +97,11 @@ class LocalRefiner {
   double selectFromPool(const ReplayBuffer& replay, const Eigen::VectorXd& a);
   // The affine model's offset c (goal) and Jacobian J (goal x action) around a.
   void fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a, double radius2);
+  // Gauss-Newton steps from a_ toward g_; leaves the best action in best_a_ and returns the
+  // miss the model predicts for it (start_miss: the one it predicts for a_ itself).
+  double descend(const ReplayBuffer& replay, double* start_miss = nullptr);
+  // The valid slot whose achieved goal lies nearest g; its distance in dist_out.
+  int nearestOutcome(const ReplayBuffer& replay, const Eigen::VectorXd& g, double* dist_out) const;
   // The damped least-squares step toward g on the current model, at most `limit` long.
   void solveStep(const Eigen::VectorXd& g, double limit);
 
@@ -100,7 +115,7 @@ class LocalRefiner {
   double pool_radius_ = 0;  // distance of the pool's farthest slot from its centre
   std::int64_t full_scans_ = 0;
   Eigen::MatrixXd design_, targets_, normal_, rhs_, beta_, jacobian_, jjt_;
-  Eigen::VectorXd offset_, weights_, a_, best_a_, g_, miss_, delta_, coeff_;
+  Eigen::VectorXd offset_, weights_, a_, best_a_, refined_, g_, miss_, delta_, coeff_;
   Eigen::LDLT<Eigen::MatrixXd> normal_ldlt_, jjt_ldlt_;  // preallocated factorisations
 };
 
