@@ -21,11 +21,18 @@ fi
 if ! command -v clang++ >/dev/null; then
   apt-get install -y --no-install-recommends clang libclang-rt-14-dev >/dev/null
 fi
+# One configure and build at a time per build folder: two fuzz.sh runs started together raced
+# in CMake's configure step (one truncated the generated version.h). The fuzzing itself runs
+# outside the lock, so targets still fuzz side by side.
+mkdir -p "$build"
+exec 9>"$build/.fuzz-build.lock"
+flock 9
 # Clang's warnings differ from GCC's: not errors here (the GCC build keeps -Werror).
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DREACH_FUZZ=ON -DREACH_SANITIZE=address,undefined -DREACH_BUILD_TESTS=OFF \
   -DREACH_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" >/dev/null
 cmake --build "$build" -j "${REACH_JOBS:-$(nproc)}" --target "${target}_fuzz"
+flock -u 9
 
 corpus="$build/corpus/$target"
 crashes="$build/crashes/$target"
