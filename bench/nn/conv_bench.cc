@@ -83,7 +83,7 @@ struct Encoder {
 void report(benchmark::State& state, double flops_per_iteration, const std::string& label) {
   state.counters["FLOP/s"] =
       benchmark::Counter(flops_per_iteration * state.iterations(), benchmark::Counter::kIsRate);
-  state.SetLabel(label + " " + simd::pathName(simd::activePath()));
+  state.SetLabel(label + " " + simd::kernelName());
 }
 
 void BM_EncoderTrain(benchmark::State& state) {

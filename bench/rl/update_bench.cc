@@ -2,7 +2,9 @@
 // paper's sizes: obs 12 + goal 3, action 6. "terminal" fills the buffer with one-step episodes
 // (no target networks needed), "nonterminal" with 10-step episodes that never terminate.
 // The label names the kernel path too: run once plain (AVX2 where the CPU has it) and once
-// with REACH_SIMD=generic to compare.
+// with REACH_SIMD=generic to compare. BM_TwinLanes: the default experiment's shape (128 x 128,
+// batch 64, one-step episodes) with the second critic on a worker thread (lanes 2) or not;
+// wall-clock time, since two threads work.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -36,12 +38,17 @@ void fill(OffPolicyAgent& agent, bool terminal) {
   }
 }
 
-template <typename Agent>
-void BM_Update(benchmark::State& state) {
+OffPolicyConfig paperSizes() {
   OffPolicyConfig c;
   c.obs_dim = kObs;
   c.goal_dim = kGoal;
   c.action_dim = kAct;
+  return c;
+}
+
+template <typename Agent>
+void BM_Update(benchmark::State& state) {
+  OffPolicyConfig c = paperSizes();
   c.hidden = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
   c.batch_size = static_cast<int>(state.range(1));
   c.buffer_size = 10000;
@@ -52,8 +59,22 @@ void BM_Update(benchmark::State& state) {
   for (auto _ : state) agent.train(1);
   state.counters["updates_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(std::string(terminal ? "terminal " : "nonterminal ") +
-                 nn::simd::pathName(nn::simd::activePath()));
+  state.SetLabel(std::string(terminal ? "terminal " : "nonterminal ") + nn::simd::kernelName());
+}
+
+template <typename Agent>
+void BM_TwinLanes(benchmark::State& state) {
+  OffPolicyConfig c = paperSizes();
+  c.hidden = {128, 128};
+  c.batch_size = 64;
+  c.buffer_size = 10000;
+  Agent agent(c);
+  agent.setParallelCritics(state.range(0) == 2);
+  fill(agent, true);
+  agent.train(10);
+  for (auto _ : state) agent.train(1);
+  state.counters["updates_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void args(benchmark::internal::Benchmark* b) {
@@ -68,6 +89,18 @@ void args(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Update<Td3>)->Apply(args);
 BENCHMARK(BM_Update<Sac>)->Apply(args);
+BENCHMARK(BM_TwinLanes<Td3>)
+    ->ArgName("lanes")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TwinLanes<Sac>)
+    ->ArgName("lanes")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace reach::rl

@@ -7,17 +7,24 @@
 // directly as dot products (a 4 x 3 tile of C, 12 accumulators, reduced horizontally at the end),
 // which needs no transposed copy of W. Edge tiles use the same kernels with masked loads.
 #include "reach/nn/gemm.h"
+#include "reach/nn/simd_dispatch.h"
 
 #if defined(__x86_64__) || defined(__i386__)
+// GCC 12's AVX-512 headers initialise their "undefined" registers from themselves, which
+// -Wuninitialized reports at every use; the warning's location is the header.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 
 #define REACH_AVX2 __attribute__((target("avx2,fma")))
 
 namespace reach::nn::avx2 {
 namespace {
 
-constexpr int kTileRows = 16, kTileCols = 6;  // outer-product tile
-constexpr int kDotRows = 4, kDotCols = 3;     // dot-product tile
+constexpr int kTileCols = 6;               // outer-product tile: 2 registers of rows x 6 columns
+constexpr int kDotRows = 4, kDotCols = 3;  // dot-product tile
 
 // Lanes [0, valid) set; valid <= 0 gives none, valid >= 8 all.
 REACH_AVX2 inline __m256i laneMask(Index valid) {
@@ -91,64 +98,94 @@ REACH_AVX2 void outerTile(Index k, const float* a, Index lda, const float* b, In
   }
 }
 
-// One band of up to 16 rows of C across all n columns.
-template <int MV, bool BT, bool Masked>
-REACH_AVX2 void outerBand(Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
-                          float* c, Index ldc, Index rows, const Epilogue& ep) {
+// C (m x n) (+)= A (m x k) * op(B) with the epilogue, in bands of 2 x K::kLanes rows, each
+// across all n columns in tiles of kTileCols (the last one narrower): K::tile is the kernel
+// of one register width (Narrow, wide::Wide). Baseline code: only the kernels need the ISA.
+template <typename K, int MV, bool BT, bool Masked>
+void outerBand(Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+               Index ldc, Index rows, const Epilogue& ep) {
   const Index bstep = BT ? 1 : ldb;
   Index j = 0;
   for (; j + kTileCols <= n; j += kTileCols) {
-    outerTile<MV, kTileCols, BT, Masked>(k, a, lda, b + j * bstep, ldb, c + j * ldc, ldc, rows, ep);
+    K::template tile<MV, kTileCols, BT, Masked>(k, a, lda, b + j * bstep, ldb, c + j * ldc, ldc,
+                                                rows, ep);
   }
   const float* bj = b + j * bstep;
   float* cj = c + j * ldc;
   switch (n - j) {
     case 5:
-      outerTile<MV, 5, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
+      K::template tile<MV, 5, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
       break;
     case 4:
-      outerTile<MV, 4, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
+      K::template tile<MV, 4, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
       break;
     case 3:
-      outerTile<MV, 3, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
+      K::template tile<MV, 3, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
       break;
     case 2:
-      outerTile<MV, 2, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
+      K::template tile<MV, 2, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
       break;
     case 1:
-      outerTile<MV, 1, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
+      K::template tile<MV, 1, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
       break;
     default:
       break;
   }
 }
 
-// C (m x n) (+)= A (m x k) * op(B) with the epilogue, band by band.
-template <bool BT>
-REACH_AVX2 void outerProduct(Index m, Index n, Index k, const float* a, Index lda, const float* b,
-                             Index ldb, float* c, Index ldc, Epilogue ep) {
+template <typename K, bool BT>
+void outerProduct(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
+                  float* c, Index ldc, Epilogue ep) {
+  constexpr Index lanes = K::kLanes, band = 2 * K::kLanes;
   const float* bias = ep.bias;
-  for (Index i = 0; i < m; i += kTileRows) {
-    const Index rows = m - i < kTileRows ? m - i : kTileRows;
+  for (Index i = 0; i < m; i += band) {
+    const Index rows = m - i < band ? m - i : band;
     ep.bias = bias ? bias + i : nullptr;
     const float* ai = a + i;
     float* ci = c + i;
-    if (rows == 16) {
-      outerBand<2, BT, false>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
-    } else if (rows == 8) {
-      outerBand<1, BT, false>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
-    } else if (rows > 8) {
-      outerBand<2, BT, true>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
+    if (rows == band) {
+      outerBand<K, 2, BT, false>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
+    } else if (rows == lanes) {
+      outerBand<K, 1, BT, false>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
+    } else if (rows > lanes) {
+      outerBand<K, 2, BT, true>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
     } else {
-      outerBand<1, BT, true>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
+      outerBand<K, 1, BT, true>(n, k, ai, lda, b, ldb, ci, ldc, rows, ep);
     }
   }
 }
+
+struct Narrow {
+  static constexpr int kLanes = 8;
+  template <int MV, int NR, bool BT, bool Masked>
+  REACH_AVX2 static void tile(Index k, const float* a, Index lda, const float* b, Index ldb,
+                              float* c, Index ldc, Index rows, const Epilogue& ep) {
+    outerTile<MV, NR, BT, Masked>(k, a, lda, b, ldb, c, ldc, rows, ep);
+  }
+};
 
 // [sum(a0), sum(a1), sum(a2), sum(a3)].
 REACH_AVX2 inline __m128 sum4(__m256 a0, __m256 a1, __m256 a2, __m256 a3) {
   const __m256 t = _mm256_hadd_ps(_mm256_hadd_ps(a0, a1), _mm256_hadd_ps(a2, a3));
   return _mm_add_ps(_mm256_castps256_ps128(t), _mm256_extractf128_ps(t, 1));
+}
+
+// Column j of a dot tile: the MI dot products from their accumulators, ReLU-masked by relu_j
+// when given, stored at cj.
+template <int MI>
+REACH_AVX2 inline void storeDots(__m256 a0, __m256 a1, __m256 a2, __m256 a3, float* cj,
+                                 const float* relu_j) {
+  const __m128i rows = _mm256_castsi256_si128(laneMask(MI));
+  __m128 s = sum4(a0, a1, a2, a3);
+  if (relu_j) {
+    const __m128 below = MI == kDotRows ? _mm_loadu_ps(relu_j) : _mm_maskload_ps(relu_j, rows);
+    s = _mm_and_ps(s, _mm_cmpgt_ps(below, _mm_setzero_ps()));
+  }
+  if constexpr (MI == kDotRows) {
+    _mm_storeu_ps(cj, s);
+  } else {
+    _mm_maskstore_ps(cj, rows, s);
+  }
 }
 
 // C tile (MI x NJ) with C(i, j) = dot(a column i, b column j) over k, optionally ReLU-masked.
@@ -185,20 +222,10 @@ REACH_AVX2 void dotTile(Index k, const float* a, Index lda, const float* b, Inde
       for (int j = 0; j < NJ; ++j) acc[i][j] = _mm256_fmadd_ps(av, bv[j], acc[i][j]);
     }
   }
-  const __m128i rows = _mm256_castsi256_si128(laneMask(MI));
 #pragma GCC unroll 3
   for (int j = 0; j < NJ; ++j) {
-    __m128 s = sum4(acc[0][j], acc[1][j], acc[2][j], acc[3][j]);
-    if (relu_out) {
-      const __m128 below = MI == kDotRows ? _mm_loadu_ps(relu_out + j * ldr)
-                                          : _mm_maskload_ps(relu_out + j * ldr, rows);
-      s = _mm_and_ps(s, _mm_cmpgt_ps(below, _mm_setzero_ps()));
-    }
-    if constexpr (MI == kDotRows) {
-      _mm_storeu_ps(c + j * ldc, s);
-    } else {
-      _mm_maskstore_ps(c + j * ldc, rows, s);
-    }
+    storeDots<MI>(acc[0][j], acc[1][j], acc[2][j], acc[3][j], c + j * ldc,
+                  relu_out ? relu_out + j * ldr : nullptr);
   }
 }
 
@@ -215,6 +242,41 @@ REACH_AVX2 void dotBand(Index n, Index k, const float* a, Index lda, const float
   if (n - j == 2) dotTile<MI, 2>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc, r, ldr);
   if (n - j == 1) dotTile<MI, 1>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc, r, ldr);
 }
+
+// dX = W^T * dY in bands of kDotRows rows (the last one narrower), each by K::band of one
+// register width (NarrowDots, wide::WideDots). Baseline code: only the kernels need the ISA.
+template <typename K>
+void gradInput(Index m, Index n, Index k, const float* w, Index ldw, const float* dy, Index lddy,
+               float* dx, Index lddx, const float* relu_out, Index ldr) {
+  Index i = 0;
+  for (; i + kDotRows <= m; i += kDotRows) {
+    K::template band<kDotRows>(n, k, w + i * ldw, ldw, dy, lddy, dx + i, lddx,
+                               relu_out ? relu_out + i : nullptr, ldr);
+  }
+  const float* wi = w + i * ldw;
+  const float* r = relu_out ? relu_out + i : nullptr;
+  switch (m - i) {
+    case 3:
+      K::template band<3>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
+      break;
+    case 2:
+      K::template band<2>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
+      break;
+    case 1:
+      K::template band<1>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
+      break;
+    default:
+      break;
+  }
+}
+
+struct NarrowDots {
+  template <int MI>
+  REACH_AVX2 static void band(Index n, Index k, const float* a, Index lda, const float* b,
+                              Index ldb, float* c, Index ldc, const float* relu_out, Index ldr) {
+    dotBand<MI>(n, k, a, lda, b, ldb, c, ldc, relu_out, ldr);
+  }
+};
 
 // Row sums of dY (m x k) added to db, 32 rows per pass over the columns.
 REACH_AVX2 void addRowSums(Index m, Index k, const float* dy, Index lddy, float* db) {
@@ -264,47 +326,215 @@ REACH_AVX2 inline void adamLanes(const AdamConstants& c, __m256i mask, float* va
                  _mm256_sub_ps(x, _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(c.step), mi), denom)));
 }
 
+// ---- The same kernels on 512-bit registers (simd::useWide) ----
+// Each zmm lane does exactly what one ymm lane of the kernels above does, in the same order:
+// the outer-product tile has 32 rows in 2 zmm per column instead of 16 in 2 ymm, the dot tile
+// holds two of the 256-bit tile's columns in the halves of one zmm and reduces each half as
+// above, Adam updates 16 parameters per step. The results are the same bit for bit.
+#define REACH_AVX512 __attribute__((target("avx2,fma,avx512f,avx512dq")))
+
+namespace wide {
+
+REACH_AVX512 inline __mmask16 laneMask(Index valid) {
+  const int v = valid < 0 ? 0 : (valid > 16 ? 16 : static_cast<int>(valid));
+  return static_cast<__mmask16>((1u << v) - 1u);
+}
+
+template <bool Masked>
+REACH_AVX512 inline __m512 load16(const float* p, __mmask16 mask) {
+  if constexpr (Masked) {
+    return _mm512_maskz_loadu_ps(mask, p);
+  } else {
+    return _mm512_loadu_ps(p);
+  }
+}
+
+template <bool Masked>
+REACH_AVX512 inline void store16(float* p, __mmask16 mask, __m512 x) {
+  if constexpr (Masked) {
+    _mm512_mask_storeu_ps(p, mask, x);
+  } else {
+    _mm512_storeu_ps(p, x);
+  }
+}
+
+// As avx2's outerTile, with 16 rows per register.
+template <int MV, int NR, bool BT, bool Masked>
+REACH_AVX512 void outerTile(Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+                            Index ldc, Index rows, const Epilogue& ep) {
+  __mmask16 mask[MV];
+  __m512 acc[MV][NR];
+#pragma GCC unroll 2
+  for (int v = 0; v < MV; ++v) {
+    mask[v] = laneMask(rows - 16 * v);
+#pragma GCC unroll 6
+    for (int j = 0; j < NR; ++j) acc[v][j] = _mm512_setzero_ps();
+  }
+  for (Index p = 0; p < k; ++p) {
+    __m512 av[MV];
+#pragma GCC unroll 2
+    for (int v = 0; v < MV; ++v) av[v] = load16<Masked>(a + p * lda + 16 * v, mask[v]);
+#pragma GCC unroll 6
+    for (int j = 0; j < NR; ++j) {
+      const __m512 bj = _mm512_set1_ps(BT ? b[p * ldb + j] : b[p + j * ldb]);
+#pragma GCC unroll 2
+      for (int v = 0; v < MV; ++v) acc[v][j] = _mm512_fmadd_ps(av[v], bj, acc[v][j]);
+    }
+  }
+  const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 2
+  for (int v = 0; v < MV; ++v) {
+    const __m512 bias = ep.bias ? load16<Masked>(ep.bias + 16 * v, mask[v]) : zero;
+#pragma GCC unroll 6
+    for (int j = 0; j < NR; ++j) {
+      float* cp = c + j * ldc + 16 * v;
+      __m512 x = acc[v][j];
+      if (ep.accumulate) x = _mm512_add_ps(load16<Masked>(cp, mask[v]), x);
+      if (ep.bias) x = _mm512_add_ps(x, bias);
+      if (ep.relu) x = _mm512_max_ps(x, zero);
+      store16<Masked>(cp, mask[v], x);
+    }
+  }
+}
+
+struct Wide {
+  static constexpr int kLanes = 16;
+  template <int MV, int NR, bool BT, bool Masked>
+  REACH_AVX512 static void tile(Index k, const float* a, Index lda, const float* b, Index ldb,
+                                float* c, Index ldc, Index rows, const Epilogue& ep) {
+    wide::outerTile<MV, NR, BT, Masked>(k, a, lda, b, ldb, c, ldc, rows, ep);
+  }
+};
+
+// 256-bit halves: [lo; hi].
+REACH_AVX512 inline __m512 pair(__m256 lo, __m256 hi) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1);
+}
+REACH_AVX512 inline __m256 half(__m512 x, int h) {
+  return h == 0 ? _mm512_castps512_ps256(x) : _mm512_extractf32x8_ps(x, 1);
+}
+
+// avx2's dotTile<MI, 4>: columns 2q and 2q + 1 share the zmm acc[i][q].
+template <int MI>
+REACH_AVX512 void dotTile4(Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+                           Index ldc, const float* relu_out, Index ldr) {
+  __m512 acc[kDotRows][2];
+#pragma GCC unroll 4
+  for (int i = 0; i < kDotRows; ++i) acc[i][0] = acc[i][1] = _mm512_setzero_ps();
+  Index p = 0;
+  for (; p + 8 <= k; p += 8) {
+    const __m512 b01 = pair(_mm256_loadu_ps(b + p), _mm256_loadu_ps(b + ldb + p));
+    const __m512 b23 = pair(_mm256_loadu_ps(b + 2 * ldb + p), _mm256_loadu_ps(b + 3 * ldb + p));
+#pragma GCC unroll 4
+    for (int i = 0; i < MI; ++i) {
+      const __m512 av = _mm512_broadcast_f32x8(_mm256_loadu_ps(a + i * lda + p));
+      acc[i][0] = _mm512_fmadd_ps(av, b01, acc[i][0]);
+      acc[i][1] = _mm512_fmadd_ps(av, b23, acc[i][1]);
+    }
+  }
+  if (p < k) {
+    const __m256i mask = avx2::laneMask(k - p);
+    const __m512 b01 = pair(_mm256_maskload_ps(b + p, mask), _mm256_maskload_ps(b + ldb + p, mask));
+    const __m512 b23 =
+        pair(_mm256_maskload_ps(b + 2 * ldb + p, mask), _mm256_maskload_ps(b + 3 * ldb + p, mask));
+#pragma GCC unroll 4
+    for (int i = 0; i < MI; ++i) {
+      const __m512 av = _mm512_broadcast_f32x8(_mm256_maskload_ps(a + i * lda + p, mask));
+      acc[i][0] = _mm512_fmadd_ps(av, b01, acc[i][0]);
+      acc[i][1] = _mm512_fmadd_ps(av, b23, acc[i][1]);
+    }
+  }
+#pragma GCC unroll 4
+  for (int j = 0; j < 4; ++j) {
+    const int q = j / 2, h = j % 2;
+    storeDots<MI>(half(acc[0][q], h), half(acc[1][q], h), half(acc[2][q], h), half(acc[3][q], h),
+                  c + j * ldc, relu_out ? relu_out + j * ldr : nullptr);
+  }
+}
+
+// avx2's dotBand, four columns at a time; the last one to three columns as there.
+template <int MI>
+REACH_AVX512 void dotBand(Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
+                          float* c, Index ldc, const float* relu_out, Index ldr) {
+  Index j = 0;
+  for (; j + 4 <= n; j += 4) {
+    dotTile4<MI>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc,
+                 relu_out ? relu_out + j * ldr : nullptr, ldr);
+  }
+  const float* r = relu_out ? relu_out + j * ldr : nullptr;
+  const Index left = n - j;
+  if (left == 3) avx2::dotTile<MI, 3>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc, r, ldr);
+  if (left == 2) avx2::dotTile<MI, 2>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc, r, ldr);
+  if (left == 1) avx2::dotTile<MI, 1>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc, r, ldr);
+}
+
+struct WideDots {
+  template <int MI>
+  REACH_AVX512 static void band(Index n, Index k, const float* a, Index lda, const float* b,
+                                Index ldb, float* c, Index ldc, const float* relu_out, Index ldr) {
+    wide::dotBand<MI>(n, k, a, lda, b, ldb, c, ldc, relu_out, ldr);
+  }
+};
+
+template <bool Masked>
+REACH_AVX512 inline void adamLanes(const AdamConstants& c, __mmask16 mask, float* value,
+                                   const float* grad, float* m, float* v) {
+  const __m512 g = load16<Masked>(grad, mask);
+  const __m512 mi = _mm512_fmadd_ps(_mm512_set1_ps(c.beta1), load16<Masked>(m, mask),
+                                    _mm512_mul_ps(_mm512_set1_ps(1.0f - c.beta1), g));
+  const __m512 vi =
+      _mm512_fmadd_ps(_mm512_set1_ps(c.beta2), load16<Masked>(v, mask),
+                      _mm512_mul_ps(_mm512_set1_ps(1.0f - c.beta2), _mm512_mul_ps(g, g)));
+  const __m512 denom =
+      _mm512_fmadd_ps(_mm512_sqrt_ps(vi), _mm512_set1_ps(c.inv_sqrt_c2), _mm512_set1_ps(c.eps));
+  const __m512 x = load16<Masked>(value, mask);
+  store16<Masked>(m, mask, mi);
+  store16<Masked>(v, mask, vi);
+  store16<Masked>(
+      value, mask,
+      _mm512_sub_ps(x, _mm512_div_ps(_mm512_mul_ps(_mm512_set1_ps(c.step), mi), denom)));
+}
+
+REACH_AVX512 void adamStep(Index n, float* value, const float* grad, float* m, float* v,
+                           const AdamConstants& c) {
+  Index i = 0;
+  for (; i + 16 <= n; i += 16) adamLanes<false>(c, laneMask(16), value + i, grad + i, m + i, v + i);
+  if (i < n) adamLanes<true>(c, laneMask(n - i), value + i, grad + i, m + i, v + i);
+}
+
+}  // namespace wide
+
 }  // namespace
 
 REACH_AVX2 void denseForward(Index m, Index n, Index k, const float* w, Index ldw, const float* b,
                              const float* x, Index ldx, float* y, Index ldy, bool relu) {
-  outerProduct<false>(m, n, k, w, ldw, x, ldx, y, ldy, {b, relu, false});
+  if (simd::useWide())
+    return outerProduct<wide::Wide, false>(m, n, k, w, ldw, x, ldx, y, ldy, {b, relu, false});
+  outerProduct<Narrow, false>(m, n, k, w, ldw, x, ldx, y, ldy, {b, relu, false});
 }
 
 REACH_AVX2 void denseGradParams(Index m, Index n, Index k, const float* dy, Index lddy,
                                 const float* x, Index ldx, float* dw, Index lddw, float* db) {
-  outerProduct<true>(m, n, k, dy, lddy, x, ldx, dw, lddw, {nullptr, false, true});
+  if (simd::useWide()) {
+    outerProduct<wide::Wide, true>(m, n, k, dy, lddy, x, ldx, dw, lddw, {nullptr, false, true});
+  } else {
+    outerProduct<Narrow, true>(m, n, k, dy, lddy, x, ldx, dw, lddw, {nullptr, false, true});
+  }
   addRowSums(m, k, dy, lddy, db);
 }
 
 REACH_AVX2 void denseGradInput(Index m, Index n, Index k, const float* w, Index ldw,
                                const float* dy, Index lddy, float* dx, Index lddx,
                                const float* relu_out, Index ldr) {
-  Index i = 0;
-  for (; i + kDotRows <= m; i += kDotRows) {
-    dotBand<kDotRows>(n, k, w + i * ldw, ldw, dy, lddy, dx + i, lddx,
-                      relu_out ? relu_out + i : nullptr, ldr);
-  }
-  const float* wi = w + i * ldw;
-  const float* r = relu_out ? relu_out + i : nullptr;
-  switch (m - i) {
-    case 3:
-      dotBand<3>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
-      break;
-    case 2:
-      dotBand<2>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
-      break;
-    case 1:
-      dotBand<1>(n, k, wi, ldw, dy, lddy, dx + i, lddx, r, ldr);
-      break;
-    default:
-      break;
-  }
+  if (simd::useWide())
+    return gradInput<wide::WideDots>(m, n, k, w, ldw, dy, lddy, dx, lddx, relu_out, ldr);
+  gradInput<NarrowDots>(m, n, k, w, ldw, dy, lddy, dx, lddx, relu_out, ldr);
 }
 
 REACH_AVX2 void adamStep(Index n, float* value, const float* grad, float* m, float* v, float beta1,
                          float beta2, float step, float inv_sqrt_c2, float eps) {
   const AdamConstants c{beta1, beta2, step, inv_sqrt_c2, eps};
+  if (simd::useWide()) return wide::adamStep(n, value, grad, m, v, c);
   Index i = 0;
   for (; i + 8 <= n; i += 8) adamLanes<false>(c, laneMask(8), value + i, grad + i, m + i, v + i);
   if (i < n) adamLanes<true>(c, laneMask(n - i), value + i, grad + i, m + i, v + i);

@@ -5,6 +5,7 @@ add_library(reach_rl STATIC
   src/critic_ensemble.cc
   src/curriculum.cc
   src/env.cc
+  src/fork_join.cc
   src/her.cc
   src/local_refiner.cc
   src/normalizer.cc

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -224,6 +226,77 @@ TEST(Kernels, FloatMlpMatchesDoubleMlpOnEveryPath) {
           << simd::pathName(path) << " layer " << l;
     }
     EXPECT_GT(net.layer(0).dW.norm(), 0.1);
+  }
+}
+
+// The layer's four products and Adam, through the AVX2 path at the given register width.
+struct KernelResults {
+  MatF y, dw, db, dx, dx_masked, x_adam;
+};
+
+KernelResults runKernels(bool wide, const Shape& s, std::uint64_t seed) {
+  test::WideGuard guard(wide);
+  Rng rng(seed);
+  Dense<float> layer(s.in, s.out);
+  layer.W = randomMat(s.out, s.in, rng);
+  layer.b = randomMat(s.out, 1, rng);
+  const MatF x = randomMat(s.in, s.batch, rng), dy = randomMat(s.out, s.batch, rng);
+  const MatF below = randomMat(s.in, s.batch, rng).cwiseMax(0.0f);
+  KernelResults r;
+  r.y = MatF(s.out, s.batch);
+  layer.forward(x, r.y, true);
+  layer.dW = randomMat(s.out, s.in, rng);  // accumulated into
+  layer.db = randomMat(s.out, 1, rng);
+  layer.backward(x, dy, nullptr);
+  r.dw = layer.dW;
+  r.db = layer.db;
+  r.dx = MatF(s.in, s.batch);
+  layer.backwardInput(dy, r.dx);
+  r.dx_masked = MatF(s.in, s.batch);
+  const ConstMatRef<float> mask = below;
+  layer.backwardInput(dy, r.dx_masked, &mask);
+  Vec<float> value = randomMat(s.out * s.in, 1, rng), grad(s.out * s.in);
+  Adam<float> opt({{value.data(), grad.data(), value.size()}}, AdamConfig{.lr = 1e-2});
+  for (int t = 0; t < 3; ++t) {
+    grad = randomMat(value.size(), 1, rng);
+    opt.step();
+  }
+  r.x_adam = value;
+  return r;
+}
+
+bool sameBits(const MatF& a, const MatF& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(float) * a.size()) == 0;
+}
+
+// The 512-bit form of the AVX2 kernels must change nothing but the speed: a run is the same
+// with or without it, bit for bit (simd_dispatch.h).
+TEST(Kernels, WideRegistersGiveTheSameBitsAs256) {
+  if (!simd::avx512Supported()) GTEST_SKIP() << "this CPU has no AVX-512";
+  PathGuard guard(simd::Path::kAvx2);
+  std::uint64_t seed = 100;
+  for (const Shape& s : shapes()) {
+    const KernelResults narrow = runKernels(false, s, ++seed), wide = runKernels(true, s, seed);
+    const std::string where = describe(simd::Path::kAvx2, s);
+    EXPECT_TRUE(sameBits(narrow.y, wide.y)) << "forward " << where;
+    EXPECT_TRUE(sameBits(narrow.dw, wide.dw)) << "dW " << where;
+    EXPECT_TRUE(sameBits(narrow.db, wide.db)) << "db " << where;
+    EXPECT_TRUE(sameBits(narrow.dx, wide.dx)) << "dX " << where;
+    EXPECT_TRUE(sameBits(narrow.dx_masked, wide.dx_masked)) << "masked dX " << where;
+    EXPECT_TRUE(sameBits(narrow.x_adam, wide.x_adam)) << "Adam " << where;
+  }
+}
+
+TEST(Kernels, SetWideNeedsAvx512AndReportsThePreviousWidth) {
+  const bool start = simd::useWide();
+  if (simd::avx512Supported()) {
+    EXPECT_EQ(simd::setWide(!start), start);
+    EXPECT_EQ(simd::useWide(), !start);
+    simd::setWide(start);
+  } else {
+    EXPECT_FALSE(start);
+    EXPECT_THROW(simd::setWide(true), std::invalid_argument);
   }
 }
 

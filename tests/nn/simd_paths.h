@@ -25,4 +25,16 @@ class PathGuard {
   simd::Path previous_;
 };
 
+// Sets the AVX2 path's register width for the scope (simd::setWide).
+class WideGuard {
+ public:
+  explicit WideGuard(bool wide) : previous_(simd::setWide(wide)) {}
+  ~WideGuard() { simd::setWide(previous_); }
+  WideGuard(const WideGuard&) = delete;
+  WideGuard& operator=(const WideGuard&) = delete;
+
+ private:
+  bool previous_;
+};
+
 }  // namespace reach::nn::test

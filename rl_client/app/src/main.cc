@@ -134,6 +134,7 @@ struct TrainArgs {
   std::optional<std::int64_t> episodes;
   std::vector<std::string> sets;
   bool skip_eval = false;
+  std::optional<int> learner_threads;
 };
 
 // The experiment's YAML: from --config, or from the checkpoint on --resume; then --set,
@@ -193,6 +194,10 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
   o.interactive_progress = isatty(fileno(stderr)) != 0;
   o.interrupt = &g_interrupt;
   o.status = &status;
+  // The learner's second thread costs the local server some of its core, and pays for it:
+  // the default job trains in less wall time (docs/benchmarks.md).
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  o.parallel_critics = t.learner_threads.value_or(cores >= 2 ? 2 : 1) >= 2;
   std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),
                algorithmName(config.algorithm), static_cast<long long>(config.totalEpisodes()),
                out.c_str());
@@ -277,6 +282,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   train->add_option("--set", targs.sets, "override a config value: key.path=value");
   train->add_flag("--skip-eval", targs.skip_eval, "no evaluation at the end");
+  train
+      ->add_option("--learner-threads", targs.learner_threads,
+                   "1, or 2: twin critics on a second thread, the same run (default: 2 on a "
+                   "machine with 2 cores or more)")
+      ->check(CLI::Range(1, 2));
   addSecurityOptions(*train, common);
 
   std::string checkpoint;

@@ -32,6 +32,11 @@ void AsyncStepper::wait() {
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
+bool AsyncStepper::inFlight() {
+  std::lock_guard lock(mutex_);
+  return pending_ || busy_;
+}
+
 void AsyncStepper::run() {
   std::unique_lock lock(mutex_);
   for (;;) {

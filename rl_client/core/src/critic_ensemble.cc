@@ -20,6 +20,20 @@ CriticEnsemble::CriticEnsemble(int count, int state_dim, int action_dim,
   targets_ = critics_;
 }
 
+template <typename Each>
+void CriticEnsemble::forEachCritic(Each&& each) {
+  if (fork_ && use_worker_ && size() == 2) {
+    fork_->run(each);
+    return;
+  }
+  for (int i = 0; i < size(); ++i) each(i);
+}
+
+void CriticEnsemble::setParallel(bool on) {
+  if (on && size() == 2 && !fork_) fork_ = std::make_unique<ForkJoin>();
+  if (!on) fork_.reset();
+}
+
 void CriticEnsemble::init(Rng& rng) {
   for (int i = 0; i < size(); ++i) {
     critics_[i].init(rng);
@@ -31,7 +45,7 @@ ConstMatRef<Real> CriticEnsemble::minTarget(const ConstMatRef<Real>& next_state)
   const int n = static_cast<int>(next_state.cols());
   targets_[0].input(n).topRows(state_dim_) = next_state;
   for (int i = 1; i < size(); ++i) targets_[i].input(n) = targets_[0].input(n);
-  for (auto& q : targets_) q.forward(n);
+  forEachCritic([&](int i) { targets_[i].forward(n); });
   for (int k = 0; k < n; ++k) {
     Real q = targets_[0].output(n)(0, k);
     for (int i = 1; i < size(); ++i) q = std::min(q, targets_[i].output(n)(0, k));
@@ -43,16 +57,18 @@ ConstMatRef<Real> CriticEnsemble::minTarget(const ConstMatRef<Real>& next_state)
 void CriticEnsemble::fit(const ConstMatRef<Real>& state, const ConstMatRef<Real>& action,
                          const VecR& y, int b, MatR* d_state) {
   const Real scale = Real(2) / static_cast<Real>(b);
-  if (d_state) d_state->leftCols(b).setZero();
-  for (int i = 0; i < size(); ++i) {
+  forEachCritic([&](int i) {
     nn::Mlp<Real>& q = critics_[i];
     evaluate(q, state, action);
     q.gradOutput(b) = scale * (q.output(b) - y.head(b).transpose());
     q.zeroGrad();
     q.backward(b, true, d_state != nullptr);
-    if (d_state) d_state->leftCols(b) += q.inputGrad(b).topRows(state_dim_);
     opts_[i].step();
-  }
+  });
+  // Summed in the critics' order, so that the sum is the same with or without the worker.
+  if (!d_state) return;
+  d_state->leftCols(b).setZero();
+  for (auto& q : critics_) d_state->leftCols(b) += q.inputGrad(b).topRows(state_dim_);
 }
 
 void CriticEnsemble::evaluate(nn::Mlp<Real>& q, const ConstMatRef<Real>& state,
@@ -76,7 +92,7 @@ ConstMatRef<Real> CriticEnsemble::firstActionGrad(const ConstMatRef<Real>& state
 ConstMatRef<Real> CriticEnsemble::minActionGrad(const ConstMatRef<Real>& state,
                                                 const ConstMatRef<Real>& action) {
   const int b = static_cast<int>(state.cols());
-  for (auto& q : critics_) evaluate(q, state, action);
+  forEachCritic([&](int i) { evaluate(critics_[i], state, action); });
   const Real g = Real(-1) / static_cast<Real>(b);
   for (int j = 0; j < b; ++j) {
     int smallest = 0;
@@ -85,7 +101,7 @@ ConstMatRef<Real> CriticEnsemble::minActionGrad(const ConstMatRef<Real>& state,
     }
     for (int i = 0; i < size(); ++i) critics_[i].gradOutput(b)(0, j) = i == smallest ? g : Real(0);
   }
-  for (auto& q : critics_) q.backward(b, false, true);
+  forEachCritic([&](int i) { critics_[i].backward(b, false, true); });
   auto d_action = d_action_.leftCols(b);
   d_action = critics_[0].inputGrad(b).bottomRows(action_dim_);
   for (int i = 1; i < size(); ++i) d_action += critics_[i].inputGrad(b).bottomRows(action_dim_);

@@ -6,6 +6,7 @@
 
 #include "reach/nn/archive_file.h"
 #include "reach/rl/async_step.h"
+#include "reach/rl/critic_ensemble.h"
 
 namespace reach::rl {
 namespace {
@@ -128,10 +129,14 @@ void OffPolicyAgent::storeEpisode(const EpisodeBuffer& episode) {
   }
 }
 
-void OffPolicyAgent::train(int updates) {
+void OffPolicyAgent::setParallelCritics(bool on) { critics().setParallel(on); }
+
+void OffPolicyAgent::train(int updates, AsyncStepper* stepper) {
   if (replay_.validCount() == 0) return;
   const int b = config_.batch_size;
+  CriticEnsemble& q = critics();
   for (int u = 0; u < updates; ++u) {
+    if (q.parallel()) q.useWorker(!stepper || !stepper->inFlight());
     sampler_.sample(replay_, b, rng_, batch_);
     const int rows = config_.obs_dim + stateGoalRows();
     normalizeInto(batch_.obs.leftCols(b), batch_.goal.leftCols(b), config_.critic_goal_input,
@@ -253,7 +258,7 @@ void OffPolicyAgent::learn(VecGoalEnv& env, std::int64_t total_env_steps,
     env.setNextResetSeeds(next);
     if (stepper) {
       stepper->start(actions, step);
-      if (train_now) train(config_.gradient_steps);
+      if (train_now) train(config_.gradient_steps, &*stepper);
       stepper->wait();
     } else {
       env.step(actions, step);

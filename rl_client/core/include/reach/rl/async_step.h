@@ -22,6 +22,8 @@ class AsyncStepper {
   void start(const MatR& actions, StepBatch& out);
   // Blocks until the step is done; rethrows what the step threw.
   void wait();
+  // Whether the step started last is still running (the simulator busy).
+  bool inFlight();
 
  private:
   void run();

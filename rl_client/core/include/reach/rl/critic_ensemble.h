@@ -2,12 +2,14 @@
 // The Q critics shared by TD3/DDPG and SAC: one or two Q(s, a) networks, each with its Polyak
 // target network and its own Adam optimiser. The algorithms differ only in how they build the
 // TD target and which critic gradient drives the actor; this class owns the rest.
+#include <memory>
 #include <vector>
 
 #include "reach/common/rng.h"
 #include "reach/nn/adam.h"
 #include "reach/nn/binary_io.h"
 #include "reach/nn/mlp.h"
+#include "reach/rl/fork_join.h"
 #include "reach/rl/nn_types.h"
 
 namespace reach::rl {
@@ -55,6 +57,14 @@ class CriticEnsemble {
 
   void setLearningRate(double lr);
 
+  // Twin critics: fits and action gradients of the second critic on a worker thread (the
+  // results are bit-identical either way), while useWorker(true). No effect on one critic.
+  void setParallel(bool on);
+  bool parallel() const { return fork_ != nullptr; }
+  // Whether the worker takes its share now (the learner turns it off while the simulator
+  // needs the other core: a worker that shares a core with it stalls every hand-off).
+  void useWorker(bool on) { use_worker_ = on; }
+
   // target_i = tau * critic_i + (1 - tau) * target_i.
   void polyak(Real tau);
 
@@ -67,11 +77,16 @@ class CriticEnsemble {
   // Writes [state; action] into q's input and evaluates it.
   void evaluate(nn::Mlp<Real>& q, const ConstMatRef<Real>& state,
                 const ConstMatRef<Real>& action) const;
+  // Calls each(i) for every critic i, the two of a parallel pair at the same time.
+  template <typename Each>
+  void forEachCritic(Each&& each);
 
   int state_dim_, action_dim_;
   std::vector<nn::Mlp<Real>> critics_, targets_;
   std::vector<nn::Adam<Real>> opts_;
   MatR min_q_, d_action_;
+  std::unique_ptr<ForkJoin> fork_;
+  bool use_worker_ = true;
 };
 
 }  // namespace reach::rl

@@ -21,6 +21,9 @@
 
 namespace reach::rl {
 
+class AsyncStepper;
+class CriticEnsemble;
+
 struct OffPolicyConfig {
   // Dimensions; TrainerFactory-style callers copy them from EnvSpec.
   int obs_dim = 0, goal_dim = 0, action_dim = 0;
@@ -138,8 +141,12 @@ class OffPolicyAgent {
   // Whether refineActions() changes anything (configured, and a replay to refine on: a
   // checkpoint saved without its replay has none).
   bool refinesActions() const { return refiner_.active(replay_); }
-  // `updates` gradient updates on batches from the replay buffer.
-  void train(int updates);
+  // `updates` gradient updates on batches from the replay buffer. stepper: the env step in
+  // flight meanwhile, if any; the critics' worker waits while it runs.
+  void train(int updates, AsyncStepper* stepper = nullptr);
+  // The second of twin critics on a worker thread (CriticEnsemble::setParallel) whenever the
+  // simulator is idle: the same run, bit for bit. Off by default; no effect on one critic.
+  void setParallelCritics(bool on);
   // Noise-free episodes on env (use a separate env from training for multi-step episodes).
   EvaluationResult evaluate(VecGoalEnv& env, int episodes);
 
@@ -176,6 +183,7 @@ class OffPolicyAgent {
   virtual void saveModel(nn::BinaryWriter& w) const = 0;
   virtual void loadModel(nn::BinaryReader& r) = 0;
   virtual std::vector<const nn::Mlp<Real>*> networks() const = 0;
+  virtual CriticEnsemble& critics() = 0;
 
   int inputDim() const {
     return config_.obs_dim + (config_.actor_goal_input ? config_.goal_dim : 0);

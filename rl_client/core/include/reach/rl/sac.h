@@ -34,6 +34,7 @@ class Sac final : public OffPolicyAgent {
   void saveModel(nn::BinaryWriter& w) const override;
   void loadModel(nn::BinaryReader& r) override;
   std::vector<const nn::Mlp<Real>*> networks() const override;
+  CriticEnsemble& critics() override { return critics_; }
 
  private:
   void computeTargets(const Batch& batch);

@@ -23,6 +23,7 @@ class Td3 final : public OffPolicyAgent {
   void saveModel(nn::BinaryWriter& w) const override;
   void loadModel(nn::BinaryReader& r) override;
   std::vector<const nn::Mlp<Real>*> networks() const override;
+  CriticEnsemble& critics() override { return critics_; }
 
  private:
   void computeTargets(const Batch& batch);
