@@ -7,6 +7,7 @@ add_executable(rl_test
   curriculum_test.cc
   critic_ensemble_test.cc
   dropped_episode_test.cc
+  fork_join_test.cc
   pixel_actor_test.cc
   training_options_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)

@@ -161,6 +161,31 @@ TEST(OverlappedCollection, IsDeterministicAndStillLearns) {
   EXPECT_GE(success[0], 0.75);
 }
 
+// The twin critics on a worker thread change nothing: the same parameters as on one thread,
+// with the env step overlapped (the worker then sits out while a step is in flight) and not.
+TEST(ParallelCritics, GiveTheRunOfOneThread) {
+  for (Algo algo : {Algo::kTd3, Algo::kSac}) {
+    for (bool overlap : {false, true}) {
+      Vec<double> p[2];
+      for (int parallel = 0; parallel < 2; ++parallel) {
+        ToyArmConfig env_cfg;
+        env_cfg.max_steps = 1;
+        auto env = makeEnv(env_cfg, 4, 11);
+        auto c = toyConfig(env_cfg);
+        c.overlap_collection = overlap;
+        c.learning_starts = 100;
+        c.gradient_steps = 8;
+        auto agent = makeAgent(algo, c);
+        agent->setParallelCritics(parallel == 1);
+        agent->learn(*env, 1200);
+        p[parallel] = agent->parameterVector();
+      }
+      EXPECT_EQ(p[0], p[1]) << (algo == Algo::kSac ? "SAC" : "TD3") << " overlap " << overlap;
+      EXPECT_GT(p[0].size(), 0);
+    }
+  }
+}
+
 // A VecGoalEnv whose step throws after a few calls, as a lost server does past its retries.
 class FailingVecEnv final : public VecEnvWrapper {
  public:
