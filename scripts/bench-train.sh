@@ -4,7 +4,11 @@
 # included, and this prints episodes per second for
 #   collect   - the environment alone: random actions, no updates (learning_starts > episodes;
 #               the curriculum's noise-free evaluations, ~8 % more episodes, still run)
-#   default   - the README's main job as configured (SAC, 5 updates per episode, overlapped)
+#   default   - the README's main job as configured (SAC, 5 updates per episode, overlapped,
+#               the twin critics on a second thread while the server is idle)
+#   1-thread  - the same with the learner on one thread (--learner-threads 1)
+#   256-bit   - the same with the kernels on 256-bit registers (REACH_SIMD=avx2; the same run
+#               where the CPU has AVX-512)
 #   serial    - the same with collection and training one after the other (no overlap)
 #   no-rexp   - default without refined exploration (its cost: refined actions on the learner)
 # Usage: scripts/bench-train.sh [build-dir] [--episodes N]   (default 18000)
@@ -37,5 +41,7 @@ run() {  # label, then --set overrides
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 run collect --set hyperparameters.learning_starts=$((episodes + 1000))
 run default
+run 1-thread --learner-threads 1
+REACH_SIMD=avx2 run 256-bit
 run serial --set hyperparameters.overlap_collection=false
 run no-rexp --set hyperparameters.refine_explore_fraction=0

@@ -43,12 +43,14 @@ agent="$build/bin/reach-agent"
 runs="$root/runs/reproduce"
 mkdir -p "$runs"
 # One job: reach-agent's default (a local server on all cores but one, the learner on the
-# last). Several: the cores are split between the jobs' servers.
+# last, its twin critics on a second thread while the server is idle). Several: the cores are
+# split between the jobs' servers, and each learner keeps to one thread (the jobs fill the
+# cores already). The runs are the same either way.
 threads_arg=()
 if [ "$jobs" -gt 1 ]; then
   threads=$(($(nproc) / jobs))
   [ "$threads" -ge 1 ] || threads=1
-  threads_arg=(--local-threads "$threads")
+  threads_arg=(--local-threads "$threads" --learner-threads 1)
 fi
 
 run_one() {  # name seed

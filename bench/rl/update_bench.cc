@@ -69,7 +69,7 @@ void BM_TwinLanes(benchmark::State& state) {
   c.batch_size = 64;
   c.buffer_size = 10000;
   Agent agent(c);
-  agent.setParallelCritics(state.range(0) == 2);
+  agent.setSecondThread(state.range(0) == 2);
   fill(agent, true);
   agent.train(10);
   for (auto _ : state) agent.train(1);

@@ -23,7 +23,6 @@
 namespace reach::nn::avx2 {
 namespace {
 
-constexpr int kTileCols = 6;               // outer-product tile: 2 registers of rows x 6 columns
 constexpr int kDotRows = 4, kDotCols = 3;  // dot-product tile
 
 // Lanes [0, valid) set; valid <= 0 gives none, valid >= 8 all.
@@ -99,38 +98,32 @@ REACH_AVX2 void outerTile(Index k, const float* a, Index lda, const float* b, In
 }
 
 // C (m x n) (+)= A (m x k) * op(B) with the epilogue, in bands of 2 x K::kLanes rows, each
-// across all n columns in tiles of kTileCols (the last one narrower): K::tile is the kernel
+// across all n columns in tiles of K::kCols (the last one narrower): K::tile is the kernel
 // of one register width (Narrow, wide::Wide). Baseline code: only the kernels need the ISA.
+// The last tile of a band: NR = cols columns, for any cols below K::kCols.
+template <typename K, int MV, bool BT, bool Masked, int NR = K::kCols - 1>
+void edgeTile(Index cols, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+              Index ldc, Index rows, const Epilogue& ep) {
+  if constexpr (NR >= 1) {
+    if (cols == NR) {
+      K::template tile<MV, NR, BT, Masked>(k, a, lda, b, ldb, c, ldc, rows, ep);
+    } else {
+      edgeTile<K, MV, BT, Masked, NR - 1>(cols, k, a, lda, b, ldb, c, ldc, rows, ep);
+    }
+  }
+}
+
 template <typename K, int MV, bool BT, bool Masked>
 void outerBand(Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
                Index ldc, Index rows, const Epilogue& ep) {
   const Index bstep = BT ? 1 : ldb;
   Index j = 0;
-  for (; j + kTileCols <= n; j += kTileCols) {
-    K::template tile<MV, kTileCols, BT, Masked>(k, a, lda, b + j * bstep, ldb, c + j * ldc, ldc,
-                                                rows, ep);
+  for (; j + K::kCols <= n; j += K::kCols) {
+    K::template tile<MV, K::kCols, BT, Masked>(k, a, lda, b + j * bstep, ldb, c + j * ldc, ldc,
+                                               rows, ep);
   }
-  const float* bj = b + j * bstep;
-  float* cj = c + j * ldc;
-  switch (n - j) {
-    case 5:
-      K::template tile<MV, 5, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
-      break;
-    case 4:
-      K::template tile<MV, 4, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
-      break;
-    case 3:
-      K::template tile<MV, 3, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
-      break;
-    case 2:
-      K::template tile<MV, 2, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
-      break;
-    case 1:
-      K::template tile<MV, 1, BT, Masked>(k, a, lda, bj, ldb, cj, ldc, rows, ep);
-      break;
-    default:
-      break;
-  }
+  if (j < n)
+    edgeTile<K, MV, BT, Masked>(n - j, k, a, lda, b + j * bstep, ldb, c + j * ldc, ldc, rows, ep);
 }
 
 template <typename K, bool BT>
@@ -156,7 +149,7 @@ void outerProduct(Index m, Index n, Index k, const float* a, Index lda, const fl
 }
 
 struct Narrow {
-  static constexpr int kLanes = 8;
+  static constexpr int kLanes = 8, kCols = 6;  // a 16 x 6 tile in 12 of the 16 ymm registers
   template <int MV, int NR, bool BT, bool Masked>
   REACH_AVX2 static void tile(Index k, const float* a, Index lda, const float* b, Index ldb,
                               float* c, Index ldc, Index rows, const Epilogue& ep) {
@@ -367,14 +360,14 @@ REACH_AVX512 void outerTile(Index k, const float* a, Index lda, const float* b, 
 #pragma GCC unroll 2
   for (int v = 0; v < MV; ++v) {
     mask[v] = laneMask(rows - 16 * v);
-#pragma GCC unroll 6
+#pragma GCC unroll 16
     for (int j = 0; j < NR; ++j) acc[v][j] = _mm512_setzero_ps();
   }
   for (Index p = 0; p < k; ++p) {
     __m512 av[MV];
 #pragma GCC unroll 2
     for (int v = 0; v < MV; ++v) av[v] = load16<Masked>(a + p * lda + 16 * v, mask[v]);
-#pragma GCC unroll 6
+#pragma GCC unroll 16
     for (int j = 0; j < NR; ++j) {
       const __m512 bj = _mm512_set1_ps(BT ? b[p * ldb + j] : b[p + j * ldb]);
 #pragma GCC unroll 2
@@ -385,7 +378,7 @@ REACH_AVX512 void outerTile(Index k, const float* a, Index lda, const float* b, 
 #pragma GCC unroll 2
   for (int v = 0; v < MV; ++v) {
     const __m512 bias = ep.bias ? load16<Masked>(ep.bias + 16 * v, mask[v]) : zero;
-#pragma GCC unroll 6
+#pragma GCC unroll 16
     for (int j = 0; j < NR; ++j) {
       float* cp = c + j * ldc + 16 * v;
       __m512 x = acc[v][j];
@@ -398,7 +391,7 @@ REACH_AVX512 void outerTile(Index k, const float* a, Index lda, const float* b, 
 }
 
 struct Wide {
-  static constexpr int kLanes = 16;
+  static constexpr int kLanes = 16, kCols = 8;  // a 32 x 8 tile in 16 of the 32 zmm registers
   template <int MV, int NR, bool BT, bool Masked>
   REACH_AVX512 static void tile(Index k, const float* a, Index lda, const float* b, Index ldb,
                                 float* c, Index ldc, Index rows, const Epilogue& ep) {

@@ -161,9 +161,10 @@ TEST(OverlappedCollection, IsDeterministicAndStillLearns) {
   EXPECT_GE(success[0], 0.75);
 }
 
-// The twin critics on a worker thread change nothing: the same parameters as on one thread,
-// with the env step overlapped (the worker then sits out while a step is in flight) and not.
-TEST(ParallelCritics, GiveTheRunOfOneThread) {
+// A second thread (the twin critics' passes, the refinements) changes nothing: the same
+// parameters as on one thread, with the env step overlapped (the critics' worker then sits out
+// while a step is in flight) and not.
+TEST(SecondThread, GivesTheRunOfOneThread) {
   for (Algo algo : {Algo::kTd3, Algo::kSac}) {
     for (bool overlap : {false, true}) {
       Vec<double> p[2];
@@ -175,8 +176,11 @@ TEST(ParallelCritics, GiveTheRunOfOneThread) {
         c.overlap_collection = overlap;
         c.learning_starts = 100;
         c.gradient_steps = 8;
+        c.refine.iterations = 3;
+        c.refine.neighbours = 16;
+        c.refine.explore_fraction = 0.5;
         auto agent = makeAgent(algo, c);
-        agent->setParallelCritics(parallel == 1);
+        agent->setSecondThread(parallel == 1);
         agent->learn(*env, 1200);
         p[parallel] = agent->parameterVector();
       }

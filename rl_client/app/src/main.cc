@@ -197,7 +197,7 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
   // The learner's second thread costs the local server some of its core, and pays for it:
   // the default job trains in less wall time (docs/benchmarks.md).
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
-  o.parallel_critics = t.learner_threads.value_or(cores >= 2 ? 2 : 1) >= 2;
+  o.second_thread = t.learner_threads.value_or(cores >= 2 ? 2 : 1) >= 2;
   std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),
                algorithmName(config.algorithm), static_cast<long long>(config.totalEpisodes()),
                out.c_str());
@@ -284,8 +284,8 @@ int main(int argc, char** argv) {
   train->add_flag("--skip-eval", targs.skip_eval, "no evaluation at the end");
   train
       ->add_option("--learner-threads", targs.learner_threads,
-                   "1, or 2: twin critics on a second thread, the same run (default: 2 on a "
-                   "machine with 2 cores or more)")
+                   "1, or 2: twin critics and refinements on a second thread, the same run "
+                   "(default: 2 on a machine with 2 cores or more)")
       ->check(CLI::Range(1, 2));
   addSecurityOptions(*train, common);
 

@@ -134,7 +134,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
     agent =
         makeAgent(c, stage_envs->train->spec(), envs.goalOffsetInObs(), curriculum->threshold());
     agent->load(files->agent);
-    agent->setParallelCritics(o.parallel_critics);
+    agent->setSecondThread(o.second_thread);
     csv_resume = st.csv_length;
   }
   MetricsCsv csv(metricsCsvOf(o.out_dir), csv_resume);
@@ -168,7 +168,7 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
       curriculum = std::make_unique<Curriculum>(c.curriculum);
       agent =
           makeAgent(c, stage_envs->train->spec(), envs.goalOffsetInObs(), curriculum->threshold());
-      agent->setParallelCritics(o.parallel_critics);
+      agent->setSecondThread(o.second_thread);
     }
     applyThreshold(*agent, *stage_envs->train, stage_envs->curriculum.get(),
                    curriculum->threshold());

@@ -29,11 +29,6 @@ void CriticEnsemble::forEachCritic(Each&& each) {
   for (int i = 0; i < size(); ++i) each(i);
 }
 
-void CriticEnsemble::setParallel(bool on) {
-  if (on && size() == 2 && !fork_) fork_ = std::make_unique<ForkJoin>();
-  if (!on) fork_.reset();
-}
-
 void CriticEnsemble::init(Rng& rng) {
   for (int i = 0; i < size(); ++i) {
     critics_[i].init(rng);

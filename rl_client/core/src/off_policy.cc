@@ -7,6 +7,7 @@
 #include "reach/nn/archive_file.h"
 #include "reach/rl/async_step.h"
 #include "reach/rl/critic_ensemble.h"
+#include "reach/rl/fork_join.h"
 
 namespace reach::rl {
 namespace {
@@ -33,7 +34,9 @@ OffPolicyAgent::OffPolicyAgent(std::string name, const OffPolicyConfig& config)
       goal_norm_(config.goal_dim, config.obs_clip),
       batch_(dimsOf(config), config.batch_size),
       refiner_(config.action_dim, config.goal_dim, config.refine),
+      second_refiner_(config.action_dim, config.goal_dim, config.refine),
       refined_(config.action_dim, config.max_act_batch),
+      explore_noise_(config.action_dim, config.max_act_batch),
       eval_rng_(Rng::derived(config.seed, kEvalStream)) {
   if (config.obs_dim < 1 || config.goal_dim < 1 || config.action_dim < 1) {
     throw std::invalid_argument("OffPolicyConfig: obs, goal and action dims must be set");
@@ -129,7 +132,13 @@ void OffPolicyAgent::storeEpisode(const EpisodeBuffer& episode) {
   }
 }
 
-void OffPolicyAgent::setParallelCritics(bool on) { critics().setParallel(on); }
+OffPolicyAgent::~OffPolicyAgent() = default;
+
+void OffPolicyAgent::setSecondThread(bool on) {
+  if (on && !fork_) fork_ = std::make_unique<ForkJoin>();
+  critics().setWorker(on ? fork_.get() : nullptr);
+  if (!on) fork_.reset();
+}
 
 void OffPolicyAgent::train(int updates, AsyncStepper* stepper) {
   if (replay_.validCount() == 0) return;
@@ -183,11 +192,18 @@ void OffPolicyAgent::exploreRefined(const GoalObservationBatch& obs, MatR& actio
   const RefineConfig& r = config_.refine;
   if (r.explore_fraction <= 0 || !refinesActions()) return;
   act(obs, true, refined_);
+  // The draws first, in the order of one pass (which columns, then each one's noise); the
+  // refinements draw nothing, so they can then run on both threads.
+  refine_columns_.clear();
   for (int j = 0; j < actions.cols(); ++j) {
     if (rng_.uniform() >= r.explore_fraction) continue;
-    refiner_.refine(replay_, obs.desired_goal.col(j), refined_.col(j));
+    refine_columns_.push_back(j);
+    for (int k = 0; k < actions.rows(); ++k) explore_noise_(k, j) = rng_.normal();
+  }
+  refineColumns(obs.desired_goal, refined_.leftCols(actions.cols()), refine_columns_);
+  for (int j : refine_columns_) {
     for (int k = 0; k < actions.rows(); ++k) {
-      const double a = refined_(k, j) + r.explore_noise * rng_.normal();
+      const double a = refined_(k, j) + r.explore_noise * explore_noise_(k, j);
       actions(k, j) = static_cast<Real>(std::clamp(a, -1.0, 1.0));
     }
   }
@@ -195,8 +211,26 @@ void OffPolicyAgent::exploreRefined(const GoalObservationBatch& obs, MatR& actio
 
 void OffPolicyAgent::refineActions(const GoalObservationBatch& obs, MatR& actions) {
   if (!config_.refine.enabled()) return;
-  for (int j = 0; j < actions.cols(); ++j) {
-    refiner_.refine(replay_, obs.desired_goal.col(j), actions.col(j));
+  refine_columns_.resize(actions.cols());
+  for (int j = 0; j < actions.cols(); ++j) refine_columns_[j] = j;
+  refineColumns(obs.desired_goal, actions, refine_columns_);
+}
+
+// Each refinement depends on the replay and its own column only, so the lanes' shares give
+// what one pass gives.
+void OffPolicyAgent::refineColumns(const ConstMatRef<Real>& desired, MatRef<Real> actions,
+                                   const std::vector<int>& columns) {
+  const std::size_t lanes = fork_ && columns.size() > 1 ? 2 : 1;
+  const auto lane = [&](int id) {
+    LocalRefiner& refiner = id == 0 ? refiner_ : second_refiner_;
+    for (std::size_t c = id; c < columns.size(); c += lanes) {
+      refiner.refine(replay_, desired.col(columns[c]), actions.col(columns[c]));
+    }
+  };
+  if (lanes == 2) {
+    fork_->run(lane);
+  } else {
+    lane(0);
   }
 }
 

@@ -30,9 +30,9 @@ struct TrainOptions {
   const RunFolderLock* lock = nullptr;
   // Live progress for programs (RUN/status.json); the caller writes the final state.
   RunStatusFile* status = nullptr;
-  // The twin critics on two threads (rl::OffPolicyAgent::setParallelCritics); the run is the
-  // same either way.
-  bool parallel_critics = false;
+  // A second learner thread (rl::OffPolicyAgent::setSecondThread); the run is the same
+  // either way.
+  bool second_thread = false;
 };
 
 struct TrainOutcome {

@@ -2,7 +2,6 @@
 // The Q critics shared by TD3/DDPG and SAC: one or two Q(s, a) networks, each with its Polyak
 // target network and its own Adam optimiser. The algorithms differ only in how they build the
 // TD target and which critic gradient drives the actor; this class owns the rest.
-#include <memory>
 #include <vector>
 
 #include "reach/common/rng.h"
@@ -57,9 +56,10 @@ class CriticEnsemble {
 
   void setLearningRate(double lr);
 
-  // Twin critics: fits and action gradients of the second critic on a worker thread (the
-  // results are bit-identical either way), while useWorker(true). No effect on one critic.
-  void setParallel(bool on);
+  // Twin critics: fits and action gradients of the second critic on fork's worker thread
+  // (the results are bit-identical either way) while useWorker(true); nullptr: one thread.
+  // No effect on one critic. fork must outlive its use here.
+  void setWorker(ForkJoin* fork) { fork_ = fork; }
   bool parallel() const { return fork_ != nullptr; }
   // Whether the worker takes its share now (the learner turns it off while the simulator
   // needs the other core: a worker that shares a core with it stalls every hand-off).
@@ -85,7 +85,7 @@ class CriticEnsemble {
   std::vector<nn::Mlp<Real>> critics_, targets_;
   std::vector<nn::Adam<Real>> opts_;
   MatR min_q_, d_action_;
-  std::unique_ptr<ForkJoin> fork_;
+  ForkJoin* fork_ = nullptr;
   bool use_worker_ = true;
 };
 

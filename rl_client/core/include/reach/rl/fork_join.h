@@ -22,8 +22,8 @@ class ForkJoin {
   // Calls task(0) here and task(1) on the worker; returns when both are done, rethrowing
   // what either threw (lane 0's first).
   template <typename Task>
-  void run(Task& task) {
-    call_ = [](void* t, int lane) { (*static_cast<Task*>(t))(lane); };
+  void run(const Task& task) {
+    call_ = [](const void* t, int lane) { (*static_cast<const Task*>(t))(lane); };
     context_ = &task;
     dispatch();
     std::exception_ptr mine;
@@ -42,8 +42,8 @@ class ForkJoin {
   void join();
   void work();
 
-  void (*call_)(void*, int) = nullptr;
-  void* context_ = nullptr;
+  void (*call_)(const void*, int) = nullptr;
+  const void* context_ = nullptr;
   std::exception_ptr error_;
   std::atomic<std::uint32_t> started_{0}, finished_{0};
   std::atomic<bool> quit_{false};

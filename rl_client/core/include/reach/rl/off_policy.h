@@ -23,6 +23,7 @@ namespace reach::rl {
 
 class AsyncStepper;
 class CriticEnsemble;
+class ForkJoin;
 
 struct OffPolicyConfig {
   // Dimensions; TrainerFactory-style callers copy them from EnvSpec.
@@ -117,7 +118,7 @@ class TrainingCallback {
 class OffPolicyAgent {
  public:
   OffPolicyAgent(std::string name, const OffPolicyConfig& config);
-  virtual ~OffPolicyAgent() = default;
+  virtual ~OffPolicyAgent();  // out of line: ForkJoin is incomplete here
   OffPolicyAgent(const OffPolicyAgent&) = delete;
   OffPolicyAgent& operator=(const OffPolicyAgent&) = delete;
 
@@ -144,9 +145,10 @@ class OffPolicyAgent {
   // `updates` gradient updates on batches from the replay buffer. stepper: the env step in
   // flight meanwhile, if any; the critics' worker waits while it runs.
   void train(int updates, AsyncStepper* stepper = nullptr);
-  // The second of twin critics on a worker thread (CriticEnsemble::setParallel) whenever the
-  // simulator is idle: the same run, bit for bit. Off by default; no effect on one critic.
-  void setParallelCritics(bool on);
+  // A second thread for the twin critics' passes (CriticEnsemble::setWorker) and for the
+  // refinements, used whenever the simulator is idle: the same run, bit for bit. Off by
+  // default.
+  void setSecondThread(bool on);
   // Noise-free episodes on env (use a separate env from training for multi-step episodes).
   EvaluationResult evaluate(VecGoalEnv& env, int episodes);
 
@@ -244,8 +246,15 @@ class OffPolicyAgent {
   Normalizer obs_norm_, goal_norm_;
   Batch batch_;
   MatR act_input_, nt_obs_, nt_goal_;
-  LocalRefiner refiner_;
-  MatR refined_;  // exploreRefined's deterministic actions
+  // Refines the given columns of actions toward desired's, shared with the second thread.
+  void refineColumns(const ConstMatRef<Real>& desired, MatRef<Real> actions,
+                     const std::vector<int>& columns);
+
+  LocalRefiner refiner_, second_refiner_;  // the second: the second thread's scratch
+  MatR refined_;                           // exploreRefined's deterministic actions
+  Eigen::MatrixXd explore_noise_;          // and the normal draws for their noise
+  std::vector<int> refine_columns_;
+  std::unique_ptr<ForkJoin> fork_;
   Rng eval_rng_;
   std::int64_t env_steps_ = 0;
   // Collection across learn() calls (continue_episodes): the episodes in flight where the last
