@@ -407,52 +407,67 @@ REACH_AVX512 inline __m256 half(__m512 x, int h) {
   return h == 0 ? _mm512_castps512_ps256(x) : _mm512_extractf32x8_ps(x, 1);
 }
 
-// avx2's dotTile<MI, 4>: columns 2q and 2q + 1 share the zmm acc[i][q].
-template <int MI>
-REACH_AVX512 void dotTile4(Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
-                           Index ldc, const float* relu_out, Index ldr) {
-  __m512 acc[kDotRows][2];
+// avx2's dotTile<MI, 2P>: columns 2q and 2q + 1 share the zmm acc[i][q].
+template <int MI, int P>
+REACH_AVX512 void dotTilePairs(Index k, const float* a, Index lda, const float* b, Index ldb,
+                               float* c, Index ldc, const float* relu_out, Index ldr) {
+  __m512 acc[kDotRows][P];
 #pragma GCC unroll 4
-  for (int i = 0; i < kDotRows; ++i) acc[i][0] = acc[i][1] = _mm512_setzero_ps();
+  for (int i = 0; i < kDotRows; ++i) {
+#pragma GCC unroll 4
+    for (int q = 0; q < P; ++q) acc[i][q] = _mm512_setzero_ps();
+  }
   Index p = 0;
   for (; p + 8 <= k; p += 8) {
-    const __m512 b01 = pair(_mm256_loadu_ps(b + p), _mm256_loadu_ps(b + ldb + p));
-    const __m512 b23 = pair(_mm256_loadu_ps(b + 2 * ldb + p), _mm256_loadu_ps(b + 3 * ldb + p));
+    __m512 bq[P];
+#pragma GCC unroll 4
+    for (int q = 0; q < P; ++q) {
+      bq[q] =
+          pair(_mm256_loadu_ps(b + 2 * q * ldb + p), _mm256_loadu_ps(b + (2 * q + 1) * ldb + p));
+    }
 #pragma GCC unroll 4
     for (int i = 0; i < MI; ++i) {
       const __m512 av = _mm512_broadcast_f32x8(_mm256_loadu_ps(a + i * lda + p));
-      acc[i][0] = _mm512_fmadd_ps(av, b01, acc[i][0]);
-      acc[i][1] = _mm512_fmadd_ps(av, b23, acc[i][1]);
+#pragma GCC unroll 4
+      for (int q = 0; q < P; ++q) acc[i][q] = _mm512_fmadd_ps(av, bq[q], acc[i][q]);
     }
   }
   if (p < k) {
     const __m256i mask = avx2::laneMask(k - p);
-    const __m512 b01 = pair(_mm256_maskload_ps(b + p, mask), _mm256_maskload_ps(b + ldb + p, mask));
-    const __m512 b23 =
-        pair(_mm256_maskload_ps(b + 2 * ldb + p, mask), _mm256_maskload_ps(b + 3 * ldb + p, mask));
+    __m512 bq[P];
+#pragma GCC unroll 4
+    for (int q = 0; q < P; ++q) {
+      bq[q] = pair(_mm256_maskload_ps(b + 2 * q * ldb + p, mask),
+                   _mm256_maskload_ps(b + (2 * q + 1) * ldb + p, mask));
+    }
 #pragma GCC unroll 4
     for (int i = 0; i < MI; ++i) {
       const __m512 av = _mm512_broadcast_f32x8(_mm256_maskload_ps(a + i * lda + p, mask));
-      acc[i][0] = _mm512_fmadd_ps(av, b01, acc[i][0]);
-      acc[i][1] = _mm512_fmadd_ps(av, b23, acc[i][1]);
+#pragma GCC unroll 4
+      for (int q = 0; q < P; ++q) acc[i][q] = _mm512_fmadd_ps(av, bq[q], acc[i][q]);
     }
   }
-#pragma GCC unroll 4
-  for (int j = 0; j < 4; ++j) {
+#pragma GCC unroll 8
+  for (int j = 0; j < 2 * P; ++j) {
     const int q = j / 2, h = j % 2;
     storeDots<MI>(half(acc[0][q], h), half(acc[1][q], h), half(acc[2][q], h), half(acc[3][q], h),
                   c + j * ldc, relu_out ? relu_out + j * ldr : nullptr);
   }
 }
 
-// avx2's dotBand, four columns at a time; the last one to three columns as there.
+// avx2's dotBand, eight columns at a time, then four; the last one to three columns as there.
 template <int MI>
 REACH_AVX512 void dotBand(Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
                           float* c, Index ldc, const float* relu_out, Index ldr) {
   Index j = 0;
-  for (; j + 4 <= n; j += 4) {
-    dotTile4<MI>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc,
-                 relu_out ? relu_out + j * ldr : nullptr, ldr);
+  for (; j + 8 <= n; j += 8) {
+    dotTilePairs<MI, 4>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc,
+                        relu_out ? relu_out + j * ldr : nullptr, ldr);
+  }
+  if (j + 4 <= n) {
+    dotTilePairs<MI, 2>(k, a, lda, b + j * ldb, ldb, c + j * ldc, ldc,
+                        relu_out ? relu_out + j * ldr : nullptr, ldr);
+    j += 4;
   }
   const float* r = relu_out ? relu_out + j * ldr : nullptr;
   const Index left = n - j;
