@@ -8,9 +8,10 @@
 # A benchmark, not a CI test. Cost: the 20 experiments train 258,000 episodes per seed
 # (TD3 A1 4 x 10,000, A2 30,000, A3 60,000, custom TD3 25,000, SAC A1 4 x 5,000, A2 17,000,
 # A3 18,000, default 18,000, DDPG 3 x 10,000), all at 5 updates per episode, and a
-# 500-episode evaluation per run. Measured on the 2-core dev machine (shared with builds,
-# --jobs 1): about 27 min for the whole table with 3 seeds (default 34 s, TD3 A3 2.2 min
-# per run); the table is in docs/reproduction.md.
+# 500-episode evaluation per run. Measured on the 2-core dev machine (2026-12-21, idle,
+# --jobs 2 --only '^(ddpg|default|sac_a|td3)'): 17.3 min for the paper's table with 3 seeds
+# (default 54 s, TD3 A3 2.5 min per run, two runs at a time); the table is in
+# docs/reproduction.md.
 # Interrupted? Run it again: finished runs (eval/eval.json present) are skipped and a run
 # with a checkpoint resumes from it.
 #
