@@ -2,7 +2,8 @@
 # The test suite under sanitizers, each in a build folder of its own:
 #   asan  AddressSanitizer + UndefinedBehaviorSanitizer (leaks included), the whole suite;
 #   tsan  ThreadSanitizer on the concurrent parts: the service (its thread pool, the renderer
-#         thread, sessions touched from many RPCs at once), async stepping and GrpcVecEnv.
+#         thread, sessions touched from many RPCs at once), async stepping, the learner's second
+#         thread (ForkJoin: the twin critics and refinements) and GrpcVecEnv.
 # Any report fails the run (halt_on_error, no recovery). Suppressions live in
 # scripts/sanitizers/, each with the reason beside it.
 # --skip-learning (asan): without the 26 learning tests (agents trained until they meet a
@@ -61,6 +62,6 @@ if [ "$kind" = asan ]; then
 else
   "$build/bin/service_test"
   "$build/bin/agent_env_test"
-  "$build/bin/rl_test" --gtest_filter='OverlappedCollection.*:Determinism.*'
+  "$build/bin/rl_test" --gtest_filter='OverlappedCollection.*:Determinism.*:ForkJoin.*:SecondThread.*'
 fi
 echo "sanitize.sh $kind: the suite passed with no reports"

@@ -44,10 +44,11 @@ TEST(ForkJoin, RethrowsEitherLanesErrorAndKeepsWorking) {
     }
     EXPECT_EQ(done, 1);
   }
-  int lanes = 0;
-  auto fine = [&](int lane) { lanes |= 1 << lane; };
+  bool ran[2] = {false, false};  // one flag per lane: the lanes run at the same time
+  auto fine = [&](int lane) { ran[lane] = true; };
   fork.run(fine);
-  EXPECT_EQ(lanes, 3);
+  EXPECT_TRUE(ran[0]);
+  EXPECT_TRUE(ran[1]);
 }
 
 }  // namespace
