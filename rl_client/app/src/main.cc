@@ -194,8 +194,8 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
   o.interactive_progress = isatty(fileno(stderr)) != 0;
   o.interrupt = &g_interrupt;
   o.status = &status;
-  // The learner's second thread costs the local server some of its core, and pays for it:
-  // the default job trains in less wall time (docs/benchmarks.md).
+  // The learner's second thread works only while the server is idle: the default job trains
+  // in less wall time on 2 cores (docs/benchmarks.md).
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   o.second_thread = t.learner_threads.value_or(cores >= 2 ? 2 : 1) >= 2;
   std::fprintf(stderr, "reach-agent: %s (%s, %lld episodes) -> %s\n", config.name.c_str(),

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "reach/rl/fork_join.h"
+
 namespace reach::rl {
 
 CriticEnsemble::CriticEnsemble(int count, int state_dim, int action_dim,

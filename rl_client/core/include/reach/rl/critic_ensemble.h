@@ -8,10 +8,11 @@
 #include "reach/nn/adam.h"
 #include "reach/nn/binary_io.h"
 #include "reach/nn/mlp.h"
-#include "reach/rl/fork_join.h"
 #include "reach/rl/nn_types.h"
 
 namespace reach::rl {
+
+class ForkJoin;
 
 class CriticEnsemble {
  public:

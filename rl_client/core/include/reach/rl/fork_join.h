@@ -1,9 +1,10 @@
 #pragma once
 // Runs one task on two lanes: lane 0 on the calling thread, lane 1 on a worker thread that
-// this object keeps for its lifetime. For the twin critics, whose fits touch disjoint networks
-// and optimisers: each lane computes exactly what it would alone, so a run is bit-identical
-// with or without the worker. The hand-off costs a few microseconds (the worker spins briefly
-// before it sleeps), against ~100 us per critic pass.
+// this object keeps for its lifetime. For the twin critics, whose passes touch disjoint
+// networks and optimisers, and for refinements of different actions: each lane computes
+// exactly what it would alone, so a run is bit-identical with or without the worker. The hand-off
+// costs a few microseconds (the worker spins briefly before it sleeps), against ~100 us per critic
+// pass.
 #include <atomic>
 #include <cstdint>
 #include <exception>
