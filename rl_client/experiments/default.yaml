@@ -71,6 +71,8 @@ hyperparameters:
   policy_average: 0.002  # deterministic actions from a Polyak average of the actor (see above)
   refine_iterations: 3  # deterministic actions refined on the replay's local model (see above)
   refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
+  refine_contact_free: true  # models of reaches that met no table only (see above)
+  refine_anchor: true  # the model through the nearest neighbour's outcome (see above)
   refine_explore_fraction: 0.5  # half the exploration actions refined + noise (see above)
   refine_explore_noise: 0.01
 her:

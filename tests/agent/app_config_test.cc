@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "reach/agent/agent_factory.h"
 #include "reach/agent/experiment_config.h"
 
 namespace reach::agent {
@@ -45,8 +46,10 @@ TEST(ExperimentConfig, DefaultIsTheBestPaperRowSetup) {
   // Threshold scheduling on noise-free evaluations: the consecutive-success schedule stalled
   // at 2-3 cm in the tuning runs.
   EXPECT_EQ(c.curriculum.type, CurriculumType::kEvaluation);
-  EXPECT_EQ(c.hp.refine_iterations, 3);  // final actions refined on the replay
-  EXPECT_TRUE(c.hp.refine_restart);      // and from the replay's best outcome
+  EXPECT_EQ(c.hp.refine_iterations, 3);   // final actions refined on the replay
+  EXPECT_TRUE(c.hp.refine_restart);       // and from the replay's best outcome
+  EXPECT_TRUE(c.hp.refine_contact_free);  // on models of reaches that met no table
+  EXPECT_TRUE(c.hp.refine_anchor);        // through the nearest neighbour's outcome
 }
 
 TEST(ExperimentConfig, ReadsEverySection) {
@@ -144,9 +147,39 @@ TEST(ExperimentConfig, RefinementNeedsOneStepEpisodesAndNoEarlierStageInTheRepla
       parseExperimentConfig("hyperparameters: {refine_iterations: 3}\n").hp.refine_restart);
   EXPECT_NE(errorOf("hyperparameters: {refine_restart: maybe}\n").find("refine_restart"),
             std::string::npos);
+  const ExperimentConfig plain = parseExperimentConfig("hyperparameters: {refine_iterations: 3}\n");
+  EXPECT_FALSE(plain.hp.refine_contact_free);
+  EXPECT_FALSE(plain.hp.refine_anchor);
+  EXPECT_NE(errorOf("hyperparameters: {refine_contact_free: 2}\n").find("refine_contact_free"),
+            std::string::npos);
+  EXPECT_NE(errorOf("hyperparameters: {refine_anchor: maybe}\n").find("refine_anchor"),
+            std::string::npos);
   EXPECT_NE(errorOf("hyperparameters: {refine_iterations: 3, refine_explore_fraction: 2}\n")
                 .find("refine_explore_fraction"),
             std::string::npos);
+}
+
+// Contact-free refinement tells free transitions by the joints each reached: the factory names
+// each action dimension's joint row in the observation and the action space's map to it.
+TEST(AgentFactory, ContactFreeRefinementReadsTheActiveJointsOfTheLastStage) {
+  const ExperimentConfig c = parseExperimentConfig(
+      "action_space: A2\nhyperparameters: {refine_iterations: 3, refine_contact_free: true}\n");
+  const rl::OffPolicyConfig a = makeAgentConfig(c, {12, 3, 4, 1}, 3, 0.2);
+  EXPECT_TRUE(a.refine.contact_free);
+  ASSERT_EQ(a.refine.joints.size(), 4u);  // joints 1-3 and 5: observation rows 6, 7, 8, 10
+  const double pi = 3.14159265358979;
+  const int rows[] = {6, 7, 8, 10};
+  const double offsets[] = {0, -pi / 3, 3 * pi / 8, pi / 4},
+               scales[] = {pi / 2, pi / 3, 3 * pi / 8, pi / 4};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.refine.joints[k].row, rows[k]);
+    EXPECT_NEAR(a.refine.joints[k].offset, offsets[k], 1e-9) << k;
+    EXPECT_NEAR(a.refine.joints[k].scale, scales[k], 1e-9) << k;
+  }
+  EXPECT_THROW(makeAgentConfig(c, {12, 3, 6, 1}, 3, 0.2), std::invalid_argument);  // not A2's
+  EXPECT_TRUE(makeAgentConfig(parseExperimentConfig("hyperparameters: {refine_iterations: 3}\n"),
+                              {12, 3, 6, 1}, 3, 0.2)
+                  .refine.joints.empty());
 }
 
 TEST(ExperimentConfig, EntropyCoefficientFixedOrAuto) {

@@ -23,16 +23,24 @@ Eigen::Vector2d outcome(const VecR& a) {
   return {ee[0], ee[1]};
 }
 
-// n one-step transitions with uniform random actions and their exact outcomes.
-ReplayBuffer toyReplay(int n, std::uint64_t seed) {
+// n one-step transitions with uniform random actions and their exact outcomes. With
+// stall_share, that share of them stalled (in the reaching task: the arm met the table): they
+// reached only part of the way toward their command, a part that jumps from one action to the
+// next, and their outcome is that of the joints they reached. next_obs rows 0-1 hold the
+// reached joints.
+ReplayBuffer toyReplay(int n, std::uint64_t seed, double stall_share = 0) {
   ReplayBuffer rb(kDims, n);
   Rng rng(seed);
   for (int i = 0; i < n; ++i) {
     EpisodeBuffer ep(kDims);
     VecR o = VecR::Zero(6), ag = VecR::Zero(2), dg = VecR::Zero(2), a(2);
     a << static_cast<Real>(rng.uniform(-1, 1)), static_cast<Real>(rng.uniform(-1, 1));
-    const VecR ag2 = outcome(a).cast<Real>();
-    ep.append(o, ag, dg, a, 0.0f, o, ag2, true, false);
+    VecR next = VecR::Zero(6);
+    next.head(2) = a;
+    if (stall_share > 0 && rng.uniform() < stall_share) {
+      next.head(2) *= static_cast<Real>(rng.uniform(0.5, 0.95));
+    }
+    ep.append(o, ag, dg, a, 0.0f, next, outcome(next.head(2)).cast<Real>(), true, false);
     rb.addEpisode(ep);
   }
   return rb;
@@ -45,31 +53,39 @@ RefineConfig on() {
   return c;
 }
 
-// The affine model's bias over its neighbourhood bounds the precision: 2.6 mm mean miss with
-// 4000 transitions, 1.5 mm with 16000 (from 22 mm).
-TEST(LocalRefiner, ReachesGoalsFarMorePreciselyThanTheActionItStartsFrom) {
-  const ReplayBuffer rb = toyReplay(16000, 1);
-  LocalRefiner refiner(2, 2, on());
-  Rng rng(2);
-  double before = 0, after = 0;
+struct Misses {
+  double before = 0, after = 0;  // mean over the goals
+};
+
+// Refines actions that start ~2-5 cm off reachable goals drawn away from the joint limits.
+Misses refinedMisses(LocalRefiner& refiner, const ReplayBuffer& rb, std::uint64_t seed) {
+  Rng rng(seed);
+  Misses m;
   const int goals = 200;
   for (int k = 0; k < goals; ++k) {
-    // A reachable goal away from the joint limits, and an action that misses it by ~2-5 cm.
     VecR exact(2);
     exact << static_cast<Real>(rng.uniform(-0.8, 0.8)), static_cast<Real>(rng.uniform(-0.6, 0.6));
     const VecR goal = outcome(exact).cast<Real>();
     VecR a = exact;
     a[0] += static_cast<Real>(rng.uniform(-0.02, 0.02));
     a[1] += static_cast<Real>(rng.uniform(-0.02, 0.02));
-    before += (outcome(a) - goal.cast<double>()).norm();
+    m.before += (outcome(a) - goal.cast<double>()).norm() / goals;
     refiner.refine(rb, goal, a);
-    ASSERT_TRUE(a.allFinite());
-    after += (outcome(a) - goal.cast<double>()).norm();
+    EXPECT_TRUE(a.allFinite());
+    m.after += (outcome(a) - goal.cast<double>()).norm() / goals;
   }
-  std::printf("toy arm: mean miss %.4f m before refinement, %.5f m after\n", before / goals,
-              after / goals);
-  EXPECT_GT(before / goals, 0.01);
-  EXPECT_LT(after, before / 10);
+  return m;
+}
+
+// The affine model's bias over its neighbourhood bounds the precision: 2.6 mm mean miss with
+// 4000 transitions, 1.5 mm with 16000 (from 22 mm).
+TEST(LocalRefiner, ReachesGoalsFarMorePreciselyThanTheActionItStartsFrom) {
+  const ReplayBuffer rb = toyReplay(16000, 1);
+  LocalRefiner refiner(2, 2, on());
+  const Misses m = refinedMisses(refiner, rb, 2);
+  std::printf("toy arm: mean miss %.4f m before refinement, %.5f m after\n", m.before, m.after);
+  EXPECT_GT(m.before, 0.01);
+  EXPECT_LT(m.after, m.before / 10);
 }
 
 // The later steps pick their neighbours from the first step's pool only while that provably
@@ -146,6 +162,91 @@ TEST(LocalRefiner, RestartFromTheReplaysBestOutcomeLeavesAWrongBranch) {
   EXPECT_LT(near_restart, near_plain * 1.1);
 }
 
+RefineConfig contactFree() {
+  RefineConfig c = on();
+  c.contact_free = true;
+  c.joints = {{0, 0.0, 1.0}, {1, 0.0, 1.0}};
+  return c;
+}
+
+// Models of the commanded actions see the stalls as noise of centimetres; models of the free
+// transitions alone see the smooth map.
+TEST(LocalRefiner, ContactFreeModelsIgnoreTransitionsThatStalled) {
+  const ReplayBuffer rb = toyReplay(16000, 11, 0.6);
+  LocalRefiner plain(2, 2, on()), free(2, 2, contactFree());
+  const double plain_miss = refinedMisses(plain, rb, 12).after,
+               free_miss = refinedMisses(free, rb, 12).after;
+  std::printf("60 %% stalled: mean miss %.5f m on every transition, %.5f m on the free ones\n",
+              plain_miss, free_miss);
+  EXPECT_LT(free_miss, 0.004);
+  EXPECT_LT(free_miss, plain_miss / 4);
+}
+
+// A planar arm of three links (0.4, 0.3, 0.2 m; joint i at pi * a_i): one action dimension more
+// than the goal's, as the reaching task has three more.
+Eigen::Vector2d threeLinkOutcome(const VecR& a) {
+  const double pi = std::numbers::pi;
+  double angle = 0;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  const double length[3] = {0.4, 0.3, 0.2};
+  for (int j = 0; j < 3; ++j) {
+    angle += pi * a[j];
+    p += length[j] * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  }
+  return p;
+}
+
+// The redundancy a policy settles on: the third joint follows the first two.
+Real onManifold(Real a0, Real a1) { return static_cast<Real>(0.3 * std::sin(2.0 * a0) + 0.2 * a1); }
+
+// Refined exploration's replay: actions within 0.01 of the policy's choices, where a model of
+// 64 neighbours spans far more than the distance to the nearest of them.
+ReplayBuffer manifoldReplay(int n, std::uint64_t seed) {
+  constexpr TransitionDims dims{6, 2, 3};
+  ReplayBuffer rb(dims, n);
+  Rng rng(seed);
+  for (int i = 0; i < n; ++i) {
+    EpisodeBuffer ep(dims);
+    VecR o = VecR::Zero(6), ag = VecR::Zero(2), dg = VecR::Zero(2), a(3);
+    a[0] = static_cast<Real>(rng.uniform(-0.8, 0.8));
+    a[1] = static_cast<Real>(rng.uniform(-0.8, 0.8));
+    a[2] = onManifold(a[0], a[1]);
+    for (int k = 0; k < 3; ++k) a[k] += static_cast<Real>(0.01 * rng.normal());
+    ep.append(o, ag, dg, a, 0.0f, o, threeLinkOutcome(a).cast<Real>(), true, false);
+    rb.addEpisode(ep);
+  }
+  return rb;
+}
+
+// Through the nearest sample, the model's error is the curvature over the distance to it, not
+// over the whole neighbourhood.
+TEST(LocalRefiner, AnchoredModelRefinesCloserWhereTheReplayIsDenseNearSolutions) {
+  const ReplayBuffer rb = manifoldReplay(16000, 13);
+  RefineConfig fitted = on(), anchored = on();
+  fitted.neighbours = anchored.neighbours = 64;
+  anchored.anchor = true;
+  LocalRefiner plain(3, 2, fitted), anchoring(3, 2, anchored);
+  Rng rng(14);
+  double plain_miss = 0, anchored_miss = 0;
+  const int goals = 200;
+  for (int k = 0; k < goals; ++k) {
+    VecR exact(3);
+    exact[0] = static_cast<Real>(rng.uniform(-0.7, 0.7));
+    exact[1] = static_cast<Real>(rng.uniform(-0.7, 0.7));
+    exact[2] = onManifold(exact[0], exact[1]);
+    const VecR goal = threeLinkOutcome(exact).cast<Real>();
+    VecR a = exact;
+    for (int j = 0; j < 3; ++j) a[j] += static_cast<Real>(rng.uniform(-0.02, 0.02));
+    VecR b = a;
+    plain.refine(rb, goal, a);
+    anchoring.refine(rb, goal, b);
+    plain_miss += (threeLinkOutcome(a) - goal.cast<double>()).norm() / goals;
+    anchored_miss += (threeLinkOutcome(b) - goal.cast<double>()).norm() / goals;
+  }
+  std::printf("three links: mean miss %.5f m fitted, %.5f m anchored\n", plain_miss, anchored_miss);
+  EXPECT_LT(anchored_miss, plain_miss / 2);
+}
+
 TEST(LocalRefiner, UnreachableGoalKeepsTheActionInBounds) {
   const ReplayBuffer rb = toyReplay(4000, 3);
   LocalRefiner refiner(2, 2, on());
@@ -189,6 +290,21 @@ TEST(LocalRefiner, RejectsConfigurationsThatCannotFitAModel) {
   c = RefineConfig{};
   c.explore_fraction = 0.5;  // refined exploration needs refinement
   EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = on();
+  c.contact_free = true;  // without the joints to tell free from stalled
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = contactFree();
+  c.joints[1].scale = 0;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = contactFree();
+  c.free_tolerance = 0;
+  EXPECT_THROW(LocalRefiner(2, 2, c), std::invalid_argument);
+  c = contactFree();
+  c.joints[1].row = 6;  // past the toy's 6 observation rows: found at the first refinement
+  VecR goal(2), a(2);
+  goal << 0.3f, 0.4f;
+  a << 0.2f, 0.1f;
+  EXPECT_THROW(LocalRefiner(2, 2, c).refine(toyReplay(400, 9), goal, a), std::invalid_argument);
   c = RefineConfig{};  // off: nothing to validate
   c.neighbours = 0;
   EXPECT_NO_THROW(LocalRefiner(2, 2, c));

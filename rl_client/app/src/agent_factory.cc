@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "reach/common/action_space.h"
+#include "reach/common/observation_layout.h"
 #include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
 
@@ -13,6 +15,28 @@ rl::RewardFunction makeReward(const ExperimentConfig& c, double threshold) {
   if (!type) throw std::invalid_argument("unknown reward type " + c.reward);
   return rl::RewardFunction{*type, threshold};
 }
+
+namespace {
+
+// Where each action dimension's joint position lies in the observation, and the action
+// space's map from it to action units (refine_contact_free).
+std::vector<rl::RefineConfig::ReachedJoint> reachedJoints(const ExperimentConfig& c,
+                                                          const rl::EnvSpec& spec) {
+  const auto space = findActionSpace(c.stages.back().action_space);
+  if (!space || space->activeDims() != spec.action_dim || spec.obs_dim != kObservationSize) {
+    throw std::invalid_argument(
+        "hyperparameters.refine_contact_free: needs the joint observation and the last "
+        "stage's action space");
+  }
+  std::vector<rl::RefineConfig::ReachedJoint> joints;
+  for (int j : space->activeJoints()) {
+    joints.push_back({kJointOffset + j, 0.5 * (space->high[j] + space->low[j]),
+                      0.5 * (space->high[j] - space->low[j])});
+  }
+  return joints;
+}
+
+}  // namespace
 
 rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec& spec,
                                     int goal_offset_in_obs, double threshold) {
@@ -42,6 +66,11 @@ rl::OffPolicyConfig makeAgentConfig(const ExperimentConfig& c, const rl::EnvSpec
   a.refine.explore_fraction = hp.refine_explore_fraction;
   a.refine.explore_noise = hp.refine_explore_noise;
   a.refine.restart = hp.refine_restart;
+  a.refine.anchor = hp.refine_anchor;
+  if (hp.refine_contact_free) {
+    a.refine.contact_free = true;
+    a.refine.joints = reachedJoints(c, spec);
+  }
   a.normalize = hp.normalize;
   a.max_act_batch = std::max(c.num_envs, 1);
   a.exploration_noise = hp.exploration_noise;

@@ -114,6 +114,8 @@ void parseHyperparameters(Section s, Hyperparameters& hp) {
   s.get<double>("refine_explore_fraction", hp.refine_explore_fraction, fraction, "in [0, 1]");
   s.get<double>("refine_explore_noise", hp.refine_explore_noise, nonneg, ">= 0");
   s.get<bool>("refine_restart", hp.refine_restart);
+  s.get<bool>("refine_contact_free", hp.refine_contact_free);
+  s.get<bool>("refine_anchor", hp.refine_anchor);
   s.get<std::string>(
       "bc_filter", hp.bc_filter, [](const std::string& v) { return v == "q" || v == "success"; },
       "q or success");

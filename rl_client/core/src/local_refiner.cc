@@ -26,6 +26,15 @@ LocalRefiner::LocalRefiner(int action_dim, int goal_dim, RefineConfig config)
   }
   const int k = config_.neighbours, p = action_dim + 1;
   if (config_.candidates < 0) throw std::invalid_argument("refine: candidates must be >= 0");
+  if (config_.contact_free && static_cast<int>(config_.joints.size()) != action_dim) {
+    throw std::invalid_argument("refine: contact_free needs one joint per action dimension");
+  }
+  for (const auto& j : config_.joints) {
+    if (j.row < 0 || !(j.scale > 0)) {
+      throw std::invalid_argument("refine: joints need a row >= 0 and a scale > 0");
+    }
+  }
+  if (!(config_.free_tolerance > 0)) throw std::invalid_argument("refine: free_tolerance > 0");
   nearest_.resize(k);
   nearest_d2_.resize(k);
   heap_.reserve(poolSize());
@@ -81,6 +90,33 @@ class NearestK {
 
 }  // namespace
 
+void LocalRefiner::updateUsable(const ReplayBuffer& replay) {
+  if (!config_.contact_free || free_episodes_ == replay.episodesAdded()) return;
+  const int n = replay.size();
+  free_.assign(n, 1);
+  for (int r = 0; r < action_dim_; ++r) {
+    const auto& j = config_.joints[r];
+    if (j.row >= replay.next_obs.rows()) {
+      throw std::invalid_argument("refine: a joint's row lies past the observation");
+    }
+    const Real offset = static_cast<Real>(j.offset), scale = static_cast<Real>(j.scale);
+    const Real tolerance = static_cast<Real>(config_.free_tolerance);
+    for (int i = 0; i < n; ++i) {
+      const Real reached = (replay.next_obs(j.row, i) - offset) / scale;
+      if (std::abs(reached - std::clamp(replay.action(r, i), Real(-1), Real(1))) > tolerance) {
+        free_[i] = 0;
+      }
+    }
+  }
+  free_count_ = static_cast<int>(std::count(free_.begin(), free_.end(), 1));
+  free_episodes_ = replay.episodesAdded();
+}
+
+bool LocalRefiner::usable(const ReplayBuffer& replay, int i) const {
+  if (replay.validCount() < replay.size() && replay.episodeLength(i) == 0) return false;
+  return !config_.contact_free || free_[i];
+}
+
 void LocalRefiner::scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a) {
   const int n = replay.size();
   if (dist2_.size() < n) dist2_.resize(replay.capacity());
@@ -90,11 +126,10 @@ void LocalRefiner::scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a)
     dist2_.head(n).array() +=
         (replay.action.row(r).head(n).transpose().cast<double>().array() - a[r]).square();
   }
-  const bool skip_invalid = replay.validCount() < n;  // episodes the ring overwrote in part
   NearestK nearest(heap_, poolSize());
   for (int i = 0; i < n; ++i) {
     const double d2 = dist2_[i];
-    if (nearest.beats(d2) && (!skip_invalid || replay.episodeLength(i) > 0)) nearest.add(d2, i);
+    if (nearest.beats(d2) && usable(replay, i)) nearest.add(d2, i);
   }
   pool_.resize(heap_.size());
   for (std::size_t c = 0; c < heap_.size(); ++c) pool_[c] = heap_[c].second;
@@ -146,6 +181,12 @@ void LocalRefiner::fitModel(const ReplayBuffer& replay, const Eigen::VectorXd& a
   beta_ = normal_ldlt_.solve(rhs_);
   offset_ = beta_.row(0).transpose();
   jacobian_ = beta_.bottomRows(action_dim_).transpose();
+  if (config_.anchor) {
+    const int nearest =
+        nearest_[std::min_element(nearest_d2_.begin(), nearest_d2_.end()) - nearest_d2_.begin()];
+    offset_.noalias() = jacobian_ * (a - replay.action.col(nearest).cast<double>());
+    offset_ += replay.next_achieved.col(nearest).cast<double>();
+  }
 }
 
 void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
@@ -163,12 +204,11 @@ void LocalRefiner::solveStep(const Eigen::VectorXd& g, double limit) {
 int LocalRefiner::nearestOutcome(const ReplayBuffer& replay, const Eigen::VectorXd& g,
                                  double* dist_out) const {
   const int n = replay.size();
-  const bool skip_invalid = replay.validCount() < n;
   int best = -1;
   double best_d2 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     const double d2 = (replay.next_achieved.col(i).cast<double>() - g).squaredNorm();
-    if (d2 < best_d2 && (!skip_invalid || replay.episodeLength(i) > 0)) {
+    if (d2 < best_d2 && usable(replay, i)) {
       best_d2 = d2;
       best = i;
     }
@@ -198,6 +238,8 @@ double LocalRefiner::descend(const ReplayBuffer& replay, double* start_miss) {
 void LocalRefiner::refine(const ReplayBuffer& replay, const ConstMatRef<Real>& desired,
                           MatRef<Real> action) {
   if (!active(replay)) return;
+  updateUsable(replay);
+  if (config_.contact_free && free_count_ < 4 * config_.neighbours) return;
   a_ = action.col(0).cast<double>();
   g_ = desired.col(0).cast<double>();
   double policy_miss = 0;

@@ -35,6 +35,10 @@ struct Hyperparameters {
   double refine_explore_fraction = 0.0, refine_explore_noise = 0.01;
   // Start the refinement from the replay's best outcome when it beats the policy's.
   bool refine_restart = false;
+  // Local models of contact-free outcomes only (rl/local_refiner.h, RefineConfig::contact_free).
+  bool refine_contact_free = false;
+  // The local model through the nearest neighbour's outcome (RefineConfig::anchor).
+  bool refine_anchor = false;
   std::string bc_filter = "q";  // q (critics rate the replayed action higher) | success
   // Learning rates fall linearly over each stage to this fraction of lr (1: constant).
   double lr_final_fraction = 1.0;

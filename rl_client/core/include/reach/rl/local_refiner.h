@@ -64,6 +64,26 @@ struct RefineConfig {
   // is nearer than the model predicts for the policy's action, and the better of the two
   // refined actions is kept.
   bool restart = false;
+  // Contact-free models: only transitions whose joints reached their commanded positions
+  // serve as neighbours and restarts. A command into the table stops where the arm meets it,
+  // a stop that moves by centimetres for 1e-4 of action (the contact's solver), so no model
+  // of such outcomes resolves millimetres; free outcomes are the arm's smooth kinematics.
+  // Needs `joints`. The refined action itself may still meet the table.
+  bool contact_free = false;
+  // The model through the nearest neighbour's outcome: offset = y_nearest + J (a - a_nearest).
+  // The weighted fit's own offset carries the curvature of the whole neighbourhood (its
+  // radius squared); the anchored one only that over the distance to the nearest sample,
+  // which refined exploration keeps small near the solutions.
+  bool anchor = false;
+  // Largest |reached - commanded| (action units, any joint) that still counts as free.
+  double free_tolerance = 0.01;
+  // Where each action dimension's joint position lies in the observation: that dimension's
+  // reached action value is (next_obs(row) - offset) / scale.
+  struct ReachedJoint {
+    int row = 0;
+    double offset = 0, scale = 1;
+  };
+  std::vector<ReachedJoint> joints;
   bool enabled() const { return iterations > 0; }
 };
 
@@ -88,6 +108,10 @@ class LocalRefiner {
   // as a scan of the whole replay would; returns the squared distance of the farthest. first:
   // a new refinement, whose pool is stale.
   double findNeighbours(const ReplayBuffer& replay, const Eigen::VectorXd& a, bool first);
+  // Brings usable_ up to date with the replay.
+  void updateUsable(const ReplayBuffer& replay);
+  // Whether slot i may serve as a neighbour or restart: valid, and free when contact_free.
+  bool usable(const ReplayBuffer& replay, int i) const;
   int poolSize() const {
     return std::max(config_.neighbours, config_.candidates * config_.neighbours);
   }
@@ -111,6 +135,9 @@ class LocalRefiner {
   std::vector<int> nearest_, pool_;
   std::vector<double> nearest_d2_;
   std::vector<std::pair<double, int>> heap_;  // (squared distance, slot) while selecting
+  std::vector<std::uint8_t> free_;   // per slot: its joints reached the command (contact_free)
+  std::int64_t free_episodes_ = -1;  // replay.episodesAdded() when free_ was filled
+  int free_count_ = 0;
   Eigen::VectorXd pool_centre_;
   double pool_radius_ = 0;  // distance of the pool's farthest slot from its centre
   std::int64_t full_scans_ = 0;
