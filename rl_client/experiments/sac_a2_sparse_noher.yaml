@@ -27,6 +27,13 @@ hyperparameters:
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
   refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
   refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
+  # Models of reaches that met no table only, through the nearest neighbour's outcome
+  # (rl/local_refiner.h; the default's). Evaluation only here (no refined exploration), on the
+  # same checkpoints, seeds 1/2/3: avg d 0.019/0.029/0.010 -> 0.018/0.018/0.012 m, 5 cm
+  # 0.916/0.850/0.982 -> 0.936/0.952/0.944 (seed 2 was below the paper's 0.866); on unseen
+  # targets (eval --seed 20261221) 5 cm 0.914/0.838/0.986 -> 0.912/0.968/0.968.
+  refine_contact_free: true
+  refine_anchor: true
 her:
   strategy: none
   # Reach's recipe: tolerance relabelling (rl/her.h). Not hindsight: the looser thresholds

@@ -25,8 +25,16 @@ hyperparameters:
   noise_clip: 0.5
   policy_delay: 2
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
-  refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
+  refine_iterations: 6  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
   refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
+  # The model through the nearest neighbour's outcome, six steps instead of three
+  # (rl/local_refiner.h). With joints 1-3 the hand reaches the table's targets only by
+  # pressing on it, where outcomes jump by centimetres, so contact-free models do not apply.
+  # Evaluation only (same checkpoints), 15 cm on seeds 1/2/3: HER 0.972/0.974/0.974 ->
+  # 0.974 on all three, no HER 0.972/0.972/0.974 -> 0.974 (the scene's ceiling); 20 cm
+  # 0.998 -> 1.000 where it was short. On unseen targets (eval --seed 20261221) it is
+  # neutral: 0.984 at 15 cm either way, 10 cm 0.912 -> 0.908-0.912.
+  refine_anchor: true
 her:
   strategy: future
   k: 4
