@@ -27,6 +27,17 @@ hyperparameters:
   policy_average: 0.002  # Reach's recipe: deterministic actions from the averaged actor
   refine_iterations: 3  # Reach's recipe: final actions refined on the replay (rl/local_refiner.h)
   refine_restart: true  # Reach's recipe: also from the replay's best outcome (rl/local_refiner.h)
+  # The default's refinement (rl/local_refiner.h): models of reaches that met no table only,
+  # through the nearest neighbour's outcome, and half the exploration actions refined + noise
+  # of 0.01. Seeds 1/2/3 (2026-12-21): avg d 0.0084/0.0079/0.0069 -> 0.0025/0.0026/0.0025 m,
+  # 3 cm 0.968/0.970/0.966 -> 0.972/0.972/0.970, 1 cm 0.636/0.738/0.802 -> 0.948 on all three;
+  # training 33-34 s on its own (it was ~45 s: free reaches settle sooner than pressed ones).
+  # At evaluation alone, on the old checkpoints, contact-free models were far worse (0.036 m
+  # for seed 1): the replay then held few free outcomes near the targets.
+  refine_contact_free: true
+  refine_anchor: true
+  refine_explore_fraction: 0.5
+  refine_explore_noise: 0.01
 her:
   strategy: future
   k: 4

@@ -20,6 +20,10 @@
 // precision left is the affine model's curvature error over neighbourhoods ~0.15 action units wide
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
+// The precision that was left was mostly the table's: a command into it stops where the arm
+// meets it, an outcome that jumps by up to a centimetre for 1e-4 of action. With models of free
+// transitions only (RefineConfig::contact_free) and anchored at the nearest sample
+// (RefineConfig::anchor), the default reaches 0.0018/0.0016/0.0016 m, 0.98 at 1 cm.
 // With restart (RefineConfig::restart), the replay's best outcome for the goal is refined too:
 // it took the paper table's rows with every seed at the paper from 11 to 14 of 17
 // (docs/reproduction.md), by fixing targets that a policy on the wrong branch missed by 20 cm.
