@@ -22,15 +22,15 @@
 #   only transitions whose joints reached their command serve as neighbours and restarts, and
 #   the model passes through the nearest neighbour's outcome. With models of every transition,
 #   58 % of the final reaches (seed 1) ended pressed into the table, where the arm's stop moves
-#   by up to a centimetre for 1e-4 of action (the contact solver's); those missed by 7.4 mm on
+#   by up to 5 mm for 2e-4 of action (the contact solver's); those missed by 7.4 mm on
 #   average, the free ones by 2.3 mm. Now 4 of 500 touch it.
 # Measured (this config, 2026-12-21, seeds 1/2/3, 2-core machine): avg d 0.0018/0.0016/0.0016 m;
 # 1 cm 0.980/0.978/0.980; 2 cm 0.984 on all three (the scene's ceiling); 5 cm 0.996-0.998; on
 # targets never used in development (eval --seed 20261221) 0.0017/0.0013/0.0015 m, 1 cm 0.986,
 # 2 cm 0.988; the policy alone (eval --refine-iterations 0) 0.0090/0.0069/0.0078 m, 1 cm
 # 0.68/0.87/0.76. Training 28-29 s. Contact-free models alone (seed 1): 0.0023 m, the anchor
-# at evaluation on top 0.0016 m. Eight of the 500 targets lie beyond the arm's reach and
-# add 0.7 mm to the mean at their optimum; the other 492 average ~1 mm.
+# at evaluation on top 0.0016 m. The targets beyond the arm's reach (a dozen; eight by more
+# than 2 cm) add about 0.75 mm to the mean; the others average 0.8-1.1 mm.
 # Before them (refine_restart alone, below): avg d 0.0053/0.0048/0.0048 m.
 # Earlier (seeds 1/2/3, 2-core machine): avg d 0.0053/0.0058/0.0048 m; 5 cm
 # 0.998/0.994/0.996; 3 cm 0.988 on all three; 2 cm 0.972/0.976/0.976; 1 cm 0.914/0.868/0.884;

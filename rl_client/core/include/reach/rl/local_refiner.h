@@ -21,7 +21,7 @@
 // (the replay's density in six dimensions); a local quadratic model (28 terms, 128 neighbours)
 // gained only ~5 % (0.0071/0.0085/0.0087 m) and is not worth its cost.
 // The precision that was left was mostly the table's: a command into it stops where the arm
-// meets it, an outcome that jumps by up to a centimetre for 1e-4 of action. With models of free
+// meets it, an outcome that jumps by up to 5 mm for 2e-4 of action. With models of free
 // transitions only (RefineConfig::contact_free) and anchored at the nearest sample
 // (RefineConfig::anchor), the default reaches 0.0018/0.0016/0.0016 m, 0.98 at 1 cm.
 // With restart (RefineConfig::restart), the replay's best outcome for the goal is refined too:
@@ -70,9 +70,10 @@ struct RefineConfig {
   bool restart = false;
   // Contact-free models: only transitions whose joints reached their commanded positions
   // serve as neighbours and restarts. A command into the table stops where the arm meets it,
-  // a stop that moves by centimetres for 1e-4 of action (the contact's solver), so no model
+  // a stop that moves by up to 5 mm for 2e-4 of action (the contact's solver), so no model
   // of such outcomes resolves millimetres; free outcomes are the arm's smooth kinematics.
-  // Needs `joints`. The refined action itself may still meet the table.
+  // Needs `joints`. A command the simulator clamps at a joint limit counts as not reached
+  // too. The refined action itself may still meet the table.
   bool contact_free = false;
   // The model through the nearest neighbour's outcome: offset = y_nearest + J (a - a_nearest).
   // The weighted fit's own offset carries the curvature of the whole neighbourhood (its
