@@ -23,7 +23,8 @@
 #   the model passes through the nearest neighbour's outcome. With models of every transition,
 #   58 % of the final reaches (seed 1) ended pressed into the table, where the arm's stop moves
 #   by up to 5 mm for 2e-4 of action (the contact solver's); those missed by 7.4 mm on
-#   average, the free ones by 2.3 mm. Now 4 of 500 touch it.
+#   average, the free ones by 2.3 mm. Now 11 of 500 touch it (304 before; `reach-agent eval`
+#   prints the count).
 # Measured (this config, 2026-12-21, seeds 1/2/3, 2-core machine): avg d 0.0018/0.0016/0.0016 m;
 # 1 cm 0.980/0.978/0.980; 2 cm 0.984 on all three (the scene's ceiling); 5 cm 0.996-0.998; on
 # targets never used in development (eval --seed 20261221) 0.0017/0.0013/0.0015 m, 1 cm 0.986,

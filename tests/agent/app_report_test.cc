@@ -141,6 +141,9 @@ TEST(Evaluation, RunsEveryTargetOnceAndWritesReports) {
   EXPECT_NEAR(j["outcomes"][7]["target"][0].get<double>(), targets[7][0], 1e-6);
   EXPECT_NEAR(j["outcomes"][7]["target"][1].get<double>(), targets[7][1], 1e-6);
   EXPECT_NEAR(j["outcomes"][7]["distance"].get<double>(), std::fabs(targets[7][0]), 1e-6);
+  EXPECT_EQ(j["touched_table"], 0);  // the scripted env has no table
+  EXPECT_EQ(j["outcomes"][7]["touched_table"], false);
+  EXPECT_EQ(r.touched, 0);
   EXPECT_DOUBLE_EQ(j["success"][1]["threshold"].get<double>(), 0.1);
   std::ifstream md(r.markdown_path);
   std::string header;

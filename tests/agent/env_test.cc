@@ -105,6 +105,20 @@ TEST_F(EnvTest, ZeroWidthJointsStayFixed) {
   EXPECT_GT(std::abs(b.step.obs.observation(8, 0)), 0.3);  // q3 at mid range
 }
 
+// The server's contact flag reaches the batch: the rest pose (arm straight up) touches nothing;
+// every joint at mid range folds the arm onto the table.
+TEST_F(EnvTest, StepsTellWhetherTheArmEndedOnTheTable) {
+  GrpcVecEnv env(config(2));
+  Buffers b(env);
+  env.reset(b.all, b.seeds, b.obs);
+  b.actions.setZero();
+  b.actions.col(0) << 0.0f, 1.0f, -1.0f, 0.0f, -1.0f, 0.0f;  // q = 0: the rest pose
+  env.step(b.actions, b.step);
+  EXPECT_EQ(b.step.touched[0], 0);
+  EXPECT_EQ(b.step.touched[1], 1);
+  EXPECT_LT(b.step.obs.achieved_goal(2, 1), 1.15);  // the hand came down to the table
+}
+
 TEST_F(EnvTest, MultiTryEpisodesTruncateOrTerminate) {
   auto c = config(2);
   c.max_tries = 3;

@@ -84,6 +84,7 @@ std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoal
         o.steps = t;
         o.achieved = xyzOf(step.obs.achieved_goal, i);
         o.action.assign(actions.col(i).data(), actions.col(i).data() + actions.rows());
+        o.touched = step.touched[i] != 0;
       }
       if (t > 10000) throw std::runtime_error("evaluation: episodes do not end");
       obs.observation = step.obs.observation;
@@ -165,6 +166,8 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["std_distance"] = s.std_distance;
   j["median_distance"] = s.median_distance;
   j["max_distance"] = s.max_distance;
+  j["touched_table"] = std::count_if(outcomes.begin(), outcomes.end(),
+                                     [](const EpisodeOutcome& o) { return o.touched; });
   nlohmann::json rates = nlohmann::json::array();
   for (std::size_t k = 0; k < s.thresholds.size(); ++k) {
     rates.push_back({{"threshold", s.thresholds[k]}, {"success_rate", s.success[k]}});
@@ -172,11 +175,9 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["success"] = rates;
   nlohmann::json eps = nlohmann::json::array();
   for (const auto& o : outcomes) {
-    nlohmann::json e = {{"target", o.target},
-                        {"achieved", o.achieved},
-                        {"action", o.action},
-                        {"distance", o.distance},
-                        {"steps", o.steps}};
+    nlohmann::json e = {{"target", o.target}, {"achieved", o.achieved},
+                        {"action", o.action}, {"distance", o.distance},
+                        {"steps", o.steps},   {"touched_table", o.touched}};
     if (o.estimate) {
       e["estimated_target"] = *o.estimate;
       e["extraction"] = o.extraction;

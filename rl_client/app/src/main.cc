@@ -106,6 +106,8 @@ void printReport(const reach::agent::EvalReport& r) {
   std::printf("average distance %.4f m (std %.4f, median %.4f) over %d episodes\n",
               r.summary.mean_distance, r.summary.std_distance, r.summary.median_distance,
               r.summary.episodes);
+  std::printf("%d of the %d final reaches ended touching the table\n", r.touched,
+              r.summary.episodes);
   if (r.refine_iterations > 0) {
     std::printf(
         "actions refined on the replay's local model (%d steps; "

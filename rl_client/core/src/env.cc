@@ -32,6 +32,7 @@ void StepBatch::resize(const EnvSpec& spec, int n) {
   truncated.assign(n, 0);
   success.assign(n, 0);
   dropped.assign(n, 0);
+  touched.assign(n, 0);
 }
 
 SerialVecEnv::SerialVecEnv(std::vector<std::unique_ptr<GoalEnv>> envs) : envs_(std::move(envs)) {

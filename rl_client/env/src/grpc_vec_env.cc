@@ -301,6 +301,7 @@ void GrpcVecEnv::Impl::finishStep(int i, const v1::BatchItemResult& r, rl::StepB
   out.truncated[i] = truncated;
   out.success[i] = success;
   out.dropped[i] = 0;
+  out.touched[i] = r.step().observation().contacts().arm_table();
   if (e.reset_after_sent) {
     // The server already started the next episode: keep its first observation for reset().
     e.obs = flatOf(r.reset_observation());
@@ -320,6 +321,7 @@ void GrpcVecEnv::Impl::reportDropped(int i, rl::StepBatch& out) {
   writeColumn(e.obs, i, out.obs);
   out.reward(i) = 0;
   out.distance(i) = 0;
+  out.touched[i] = 0;
   out.terminated[i] = 0;
   out.truncated[i] = 1;
   out.success[i] = 0;

@@ -38,6 +38,7 @@ struct EvalReport {
   EvaluationSummary summary;
   std::optional<ImageTargetStats> image;  // when the target came from the camera
   int refine_iterations = 0;  // the actions were refined on the replay (rl/local_refiner.h)
+  int touched = 0;            // episodes whose last step ended touching the table
   std::string markdown;
   std::string json_path, markdown_path, targets_picture, curves_picture;  // curves may be empty
 };

@@ -37,6 +37,7 @@ struct EpisodeOutcome {
   int steps = 0;
   TargetXyz achieved{};        // where the hand ended (the achieved goal)
   std::vector<double> action;  // the last step's normalised action (why a target failed)
+  bool touched = false;        // the last step ended touching the table
   // With the target taken from the camera: what the agent was given, and the extractor's
   // verdict on the frame ("found", or why it declined).
   std::optional<TargetXyz> estimate;

@@ -72,6 +72,9 @@ struct StepBatch {
   // The env lost this episode in flight (e.g. its server went away): the transition is not
   // real, the trainer must discard the episode and reset the env.
   std::vector<std::uint8_t> dropped;
+  // The step ended in contact with an obstacle (the reaching task: an arm link on the table);
+  // 0 where the env does not tell.
+  std::vector<std::uint8_t> touched;
   void resize(const EnvSpec& spec, int n);
   // Everything but the observation from another batch of the same size (a wrapper that
   // rewrites only the observation).
@@ -82,6 +85,7 @@ struct StepBatch {
     truncated = o.truncated;
     success = o.success;
     dropped = o.dropped;
+    touched = o.touched;
   }
 };
 
