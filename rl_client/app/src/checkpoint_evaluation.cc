@@ -78,10 +78,8 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   }
   std::vector<double> distances;
   distances.reserve(outcomes.size());
-  for (const auto& e : outcomes) {
-    distances.push_back(e.distance);
-    rep.touched += e.touched;
-  }
+  for (const auto& e : outcomes) distances.push_back(e.distance);
+  rep.touched = touchedCount(outcomes);
 
   rep.summary = summarize(distances, c.evaluation.thresholds);
   // What was done, not what was configured: without a replay there is nothing to refine on.

@@ -148,6 +148,11 @@ std::string markdownTable(const RunLabels& labels, const EvaluationSummary& s) {
   return header.append("\n").append(rule).append("\n").append(row).append("\n");
 }
 
+int touchedCount(const std::vector<EpisodeOutcome>& outcomes) {
+  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(),
+                                        [](const EpisodeOutcome& o) { return o.touched; }));
+}
+
 std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
                            std::uint64_t eval_seed, const std::vector<EpisodeOutcome>& outcomes,
                            std::optional<double> training_wall_time_s) {
@@ -166,8 +171,7 @@ std::string evaluationJson(const RunLabels& labels, const EvaluationSummary& s,
   j["std_distance"] = s.std_distance;
   j["median_distance"] = s.median_distance;
   j["max_distance"] = s.max_distance;
-  j["touched_table"] = std::count_if(outcomes.begin(), outcomes.end(),
-                                     [](const EpisodeOutcome& o) { return o.touched; });
+  j["touched_table"] = touchedCount(outcomes);
   nlohmann::json rates = nlohmann::json::array();
   for (std::size_t k = 0; k < s.thresholds.size(); ++k) {
     rates.push_back({{"threshold", s.thresholds[k]}, {"success_rate", s.success[k]}});

@@ -94,6 +94,9 @@ void LocalRefiner::updateUsable(const ReplayBuffer& replay) {
   if (!config_.contact_free || free_episodes_ == replay.episodesAdded()) return;
   const int n = replay.size();
   free_.assign(n, 1);
+  if (replay.validCount() < n) {
+    for (int i = 0; i < n; ++i) free_[i] = replay.episodeLength(i) > 0;
+  }
   for (int r = 0; r < action_dim_; ++r) {
     const auto& j = config_.joints[r];
     if (j.row >= replay.next_obs.rows()) {
@@ -113,8 +116,8 @@ void LocalRefiner::updateUsable(const ReplayBuffer& replay) {
 }
 
 bool LocalRefiner::usable(const ReplayBuffer& replay, int i) const {
-  if (replay.validCount() < replay.size() && replay.episodeLength(i) == 0) return false;
-  return !config_.contact_free || free_[i];
+  if (config_.contact_free) return free_[i];  // valid and free
+  return replay.validCount() == replay.size() || replay.episodeLength(i) > 0;
 }
 
 void LocalRefiner::scanAll(const ReplayBuffer& replay, const Eigen::VectorXd& a) {

@@ -58,6 +58,8 @@ struct TargetViews {
 std::vector<EpisodeOutcome> runEvaluation(rl::OffPolicyAgent& agent, rl::VecGoalEnv& env,
                                           int episodes, std::uint64_t eval_seed,
                                           const TargetViews* views = nullptr);
+// Episodes whose last step ended touching the table.
+int touchedCount(const std::vector<EpisodeOutcome>& outcomes);
 
 struct EvaluationSummary {
   int episodes = 0;

@@ -140,7 +140,8 @@ class LocalRefiner {
   std::vector<int> nearest_, pool_;
   std::vector<double> nearest_d2_;
   std::vector<std::pair<double, int>> heap_;  // (squared distance, slot) while selecting
-  std::vector<std::uint8_t> free_;   // per slot: its joints reached the command (contact_free)
+  // Per slot (contact_free): valid, and its joints reached the command; free_count_ of them.
+  std::vector<std::uint8_t> free_;
   std::int64_t free_episodes_ = -1;  // replay.episodesAdded() when free_ was filled
   int free_count_ = 0;
   Eigen::VectorXd pool_centre_;
