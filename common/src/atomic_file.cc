@@ -27,7 +27,31 @@ void writeAll(int fd, std::string_view data, const std::filesystem::path& p) {
   }
 }
 
+// Whether a name is ".NAME.tmp.PID.N", as writeFileAtomically makes them.
+bool isTemporaryName(const std::string& name) {
+  if (name.size() < 8 || name[0] != '.') return false;
+  const auto last = name.rfind('.');
+  const auto mid =
+      last == std::string::npos || last == 0 ? std::string::npos : name.rfind('.', last - 1);
+  if (mid == std::string::npos || mid < 5 || name.compare(mid - 4, 4, ".tmp") != 0) return false;
+  const auto digits = [](const std::string& s) {
+    return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  return digits(name.substr(mid + 1, last - mid - 1)) && digits(name.substr(last + 1));
+}
+
 }  // namespace
+
+int removeLeftTemporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  int removed = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file(ec) || !isTemporaryName(e.path().filename().string())) continue;
+    std::error_code rm;
+    if (std::filesystem::remove(e.path(), rm)) ++removed;
+  }
+  return removed;
+}
 
 void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
                          bool durable) {

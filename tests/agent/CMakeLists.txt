@@ -25,6 +25,7 @@ if(TARGET reach_agent_app)
   add_executable(agent_app_test
     app_config_test.cc
     app_failover_test.cc
+    app_hardening_test.cc
     app_image_eval_test.cc
     app_latent_test.cc
     app_learning_test.cc
@@ -42,6 +43,12 @@ if(TARGET reach_agent_app)
     target_compile_definitions(agent_app_test PRIVATE REACH_APP_WITH_SERVER=1
       REACH_SERVER_BIN="$<TARGET_FILE:reach-server>")
     add_dependencies(agent_app_test reach-server)
+  endif()
+  # The command line's own checks (signals, file size limits) run the real binary.
+  if(TARGET reach-agent)
+    target_compile_definitions(agent_app_test PRIVATE
+      REACH_AGENT_BIN="$<TARGET_FILE:reach-agent>")
+    add_dependencies(agent_app_test reach-agent)
   endif()
   gtest_discover_tests(agent_app_test PROPERTIES TIMEOUT 300)
 endif()

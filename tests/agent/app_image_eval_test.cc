@@ -89,6 +89,18 @@ TEST_F(ImageEval, ClassicalTargetsAreWithinMillimetresAndTheServerScores) {
   EXPECT_NEAR(image.summary.mean_distance, truth.summary.mean_distance, 0.003);
 }
 
+// 13 episodes on 8 sessions: the second batch's unused lanes are neither scored nor counted.
+TEST_F(ImageEval, CountsTheEpisodesAskedForNotTheBatchesLanes) {
+  EvalOptions o;
+  o.out_dir = (out_ / "thirteen").string();
+  o.target_from = "classical";
+  o.episodes = 13;
+  const EvalReport r = evaluateAgent(*agent_, config_, "A3", 0, *envs_, o);
+  ASSERT_TRUE(r.image.has_value());
+  EXPECT_EQ(r.image->episodes, 13);
+  EXPECT_EQ(r.summary.episodes, 13);
+}
+
 TEST_F(ImageEval, CnnModelFilesArePluggedIn) {
   // An untrained network: the plumbing, not the accuracy (tests/vision trains one).
   vision::CnnLocator net(vision::CnnConfig{}, 1);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app_test_files.h"
 #include "app_toy_provider.h"
 #include "reach/agent/agent_factory.h"
 #include "reach/agent/checkpoint.h"
@@ -23,6 +24,8 @@ namespace reach::agent {
 namespace {
 
 namespace fs = std::filesystem;
+using test::quiet;
+using test::slurp;
 
 const char* kToyYaml = R"(
 name: toy
@@ -41,27 +44,12 @@ checkpoint_every: 120
 metrics_every: 20
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The metrics CSV without its wall-time column, which differs between runs.
 std::string csvWithoutTimes(const fs::path& p) {
   std::stringstream in(slurp(p)), out;
   std::string line;
   while (std::getline(in, line)) out << line.substr(0, line.rfind(',')) << '\n';
   return out.str();
-}
-
-TrainOptions quiet(const fs::path& out, bool resume = false) {
-  TrainOptions o;
-  o.out_dir = out.string();
-  o.resume = resume;
-  o.progress_stream = nullptr;
-  return o;
 }
 
 TEST(CurriculumCallback, ConsecutiveSuccessesLowerAgentAndEnvThresholds) {

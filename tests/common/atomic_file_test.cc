@@ -40,5 +40,23 @@ TEST(AtomicFile, FailureLeavesTheTargetUntouched) {
   std::filesystem::remove_all(dir);
 }
 
+// What a killed writer leaves: ".NAME.tmp.PID.N". Only such names go; others stay.
+TEST(AtomicFile, RemovesTheTemporariesOfKilledWritesOnly) {
+  const auto dir = std::filesystem::temp_directory_path() / "reach_atomic_test3";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / ".sub.tmp.1.2");
+  const char* left[] = {".agent-000002.bin.tmp.20354.17", ".MANIFEST.json.tmp.7.0"};
+  const char* kept[] = {"agent-000002.bin", ".agent.tmp", ".x.tmp.12", ".x.tmp.a.1",
+                        ".x.tmp.1.",        "x.tmp.1.2",  ".tmp.1.2"};
+  for (const char* n : left) std::ofstream(dir / n) << "half";
+  for (const char* n : kept) std::ofstream(dir / n) << "keep";
+  EXPECT_EQ(removeLeftTemporaries(dir), 2);
+  for (const char* n : left) EXPECT_FALSE(std::filesystem::exists(dir / n)) << n;
+  for (const char* n : kept) EXPECT_TRUE(std::filesystem::exists(dir / n)) << n;
+  EXPECT_TRUE(std::filesystem::exists(dir / ".sub.tmp.1.2"));  // a folder, not a temporary
+  EXPECT_EQ(removeLeftTemporaries(dir / "absent"), 0);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace reach

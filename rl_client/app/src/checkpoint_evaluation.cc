@@ -130,6 +130,7 @@ CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   CheckpointAgent a;
   a.config = parseExperimentConfig(yaml, sets);
+  checkStageInConfig(*files, static_cast<int>(a.config.stages.size()));
   a.space = agentSpaceForStage(a.config, files->stage);
   a.episodes = files->episodes;
   a.run_dir = fs::path(*located).parent_path().string();

@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -10,6 +13,7 @@
 #include <stdexcept>
 
 #include "reach/common/action_space.h"
+#include "reach/common/utf8.h"
 
 namespace reach::agent {
 namespace {
@@ -433,7 +437,23 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
   return c;
 }
 
+// Line and column (from 1) of a byte offset, for messages.
+std::string lineAndColumn(const std::string& text, std::size_t offset) {
+  const std::size_t line_start = offset == 0 ? 0 : text.rfind('\n', offset - 1);
+  const std::size_t begin = line_start == std::string::npos ? 0 : line_start + 1;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n');
+  return "line " + std::to_string(line) + ", column " + std::to_string(offset - begin + 1);
+}
+
 YAML::Node loadYaml(const std::string& text) {
+  // YAML and JSON (run status, reports) are Unicode: text in another encoding is refused here,
+  // where it can be said where.
+  if (const auto bad = firstInvalidUtf8(text)) {
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(text[*bad]));
+    fail("(text)",
+         lineAndColumn(text, *bad) + ": byte " + byte + " is not UTF-8; save the file as UTF-8");
+  }
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
@@ -441,28 +461,67 @@ YAML::Node loadYaml(const std::string& text) {
   }
 }
 
+// --set keys address existing structure (hyperparameters.hidden.0, stages.1.episodes): a
+// handful of segments. The bounds keep a hostile key from building a deep tree that the
+// emitter would recurse through (reach-web passes request fields here).
+constexpr std::size_t kMaxKeyLength = 256;
+constexpr int kMaxKeySegments = 8;
+constexpr std::size_t kMaxValueLength = 64 * 1024;
+
+std::vector<std::string> keySegments(const std::string& key) {
+  if (key.size() > kMaxKeyLength) {
+    fail(key.substr(0, 40) + "...", "--set key longer than " + std::to_string(kMaxKeyLength));
+  }
+  std::vector<std::string> parts;
+  std::stringstream in(key);
+  for (std::string part; std::getline(in, part, '.');) {
+    if (part.empty()) fail(key, "--set key with an empty segment");
+    parts.push_back(part);
+  }
+  if (key.back() == '.') fail(key, "--set key with an empty segment");
+  if (static_cast<int>(parts.size()) > kMaxKeySegments) {
+    fail(key, "--set key deeper than " + std::to_string(kMaxKeySegments) + " segments");
+  }
+  return parts;
+}
+
+// The element of a list that a key segment names: a decimal index below the list's size.
+std::size_t listIndex(const YAML::Node& list, const std::string& path, const std::string& part) {
+  const bool digits = part.size() <= 6 && part.find_first_not_of("0123456789") == std::string::npos;
+  const std::size_t i = digits ? std::stoul(part) : 0;
+  if (!digits || i >= list.size()) {
+    fail(path, "'" + part + "' is not an index of this list of " + std::to_string(list.size()) +
+                   " (0.." + std::to_string(list.size() == 0 ? 0 : list.size() - 1) + ")");
+  }
+  return i;
+}
+
 void applyOverride(YAML::Node& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) fail(assignment, "--set expects key=value");
+  if (eq == std::string::npos || eq == 0) fail(assignment.substr(0, 80), "--set expects key=value");
   const std::string key = assignment.substr(0, eq);
+  const std::vector<std::string> parts = keySegments(key);
+  if (assignment.size() - eq - 1 > kMaxValueLength) {
+    fail(key, "--set value longer than " + std::to_string(kMaxValueLength) + " bytes");
+  }
   YAML::Node value = loadYaml(assignment.substr(eq + 1));
   YAML::Node cur = root;
-  std::stringstream parts(key);
-  std::string part, next;
-  std::getline(parts, part, '.');
-  while (std::getline(parts, next, '.')) {
-    YAML::Node child = cur.IsSequence() ? cur[std::stoul(part)] : cur[part];
+  std::string path;
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+    path += (k ? "." : "") + parts[k];
+    YAML::Node child = cur.IsSequence() ? cur[listIndex(cur, path, parts[k])] : cur[parts[k]];
     if (!child || child.IsNull()) {
-      cur[part] = YAML::Node(YAML::NodeType::Map);
-      child = cur[part];
+      cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
+      child = cur[parts[k]];
+    } else if (!child.IsMap() && !child.IsSequence()) {
+      fail(path, "is a value, not a section: --set " + key + " cannot go inside it");
     }
     cur.reset(child);
-    part = next;
   }
   if (cur.IsSequence()) {
-    cur[std::stoul(part)] = value;
+    cur[listIndex(cur, key, parts.back())] = value;
   } else {
-    cur[part] = value;
+    cur[parts.back()] = value;
   }
 }
 
@@ -490,7 +549,8 @@ std::string applyOverrides(const std::string& yaml_text,
                            const std::vector<std::string>& overrides) {
   YAML::Node root = loadYaml(yaml_text);
   if (overrides.empty()) return yaml_text;
-  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  // Overrides change a config; they never stand in for one that is empty or not a mapping.
+  if (!root.IsMap()) fail("(root)", root.IsNull() ? "the config is empty" : "expected a mapping");
   for (const auto& o : overrides) applyOverride(root, o);
   YAML::Emitter out;
   out << root;
@@ -514,6 +574,13 @@ std::string totalEpisodesOverride(const std::string& yaml_text, std::int64_t tot
 }
 
 std::string readTextFile(const std::string& path) {
+  // A config is a few kilobytes; reading a device or a huge file by mistake is refused.
+  constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
+  std::error_code ec;
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxConfigBytes) {
+    throw std::invalid_argument("config " + path + ": " + std::to_string(size) +
+                                " bytes, more than a config's 1 MiB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument("config: cannot read " + path);
   std::stringstream ss;
@@ -523,7 +590,24 @@ std::string readTextFile(const std::string& path) {
 
 ExperimentConfig loadExperimentConfig(const std::string& path,
                                       const std::vector<std::string>& overrides) {
-  return parseExperimentConfig(readTextFile(path), overrides);
+  const std::string text = readTextFile(path);
+  try {
+    return parseExperimentConfig(text, overrides);
+  } catch (const std::invalid_argument&) {
+    rethrowConfigErrorFrom(path);
+  }
+}
+
+void rethrowConfigErrorFrom(const std::string& source) {
+  try {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::string prefix = "config: ";
+    const bool ours = what.rfind(prefix, 0) == 0;
+    throw std::invalid_argument("config " + source + ": " +
+                                (ours ? what.substr(prefix.size()) : what));
+  }
 }
 
 }  // namespace reach::agent

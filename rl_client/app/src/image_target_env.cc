@@ -39,10 +39,13 @@ void ImageTargetEnv::reset(std::span<const std::uint8_t> mask,
     for (int k = 0; k < 3; ++k) truth_[i][k] = out.desired_goal(k, i);
     const auto t0 = std::chrono::steady_clock::now();
     const vision::Extraction e = extractor_->extract(frames_(i));
-    stats_.extract_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++stats_.episodes;
-    ++stats_.by_status[static_cast<int>(e.status)];
+    // An episode without a seed is one the caller ignores (a batch's unused lanes): not counted.
+    if (i < static_cast<int>(seeds.size()) && seeds[i]) {
+      stats_.extract_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++stats_.episodes;
+      ++stats_.by_status[static_cast<int>(e.status)];
+    }
     status_[i] = e.status;
     // A declined frame: the position of what was seen, if anything, else the table's centre.
     estimate_[i] = e.found() || e.pixels > 0 ? e.position : fallback_;

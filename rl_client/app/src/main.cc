@@ -141,22 +141,30 @@ struct TrainArgs {
 
 // The experiment's YAML: from --config, or from the checkpoint on --resume; then --set,
 // --seed and --episodes on top.
+// Errors name the file the config came from.
 std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::string& out) {
-  std::string yaml;
+  std::string yaml, source = t.config;
   if (t.resume && t.config.empty()) {
     const auto files = reach::agent::CheckpointDir(reach::agent::checkpointDirOf(out)).latest();
     if (!files) throw std::runtime_error("--resume: no checkpoint under " + out);
     yaml = reach::nn::loadBytes(files->config);
+    source = files->config;
   } else {
     yaml = reach::agent::readTextFile(t.config);
   }
   std::vector<std::string> sets = t.sets;
   if (c.seed) sets.push_back("seed=" + std::to_string(*c.seed));
-  if (t.episodes) {
-    sets.push_back(
-        reach::agent::totalEpisodesOverride(reach::agent::applyOverrides(yaml, sets), *t.episodes));
+  try {
+    if (t.episodes) {
+      sets.push_back(reach::agent::totalEpisodesOverride(reach::agent::applyOverrides(yaml, sets),
+                                                         *t.episodes));
+    }
+    std::string result = reach::agent::applyOverrides(yaml, sets);
+    reach::agent::parseExperimentConfig(result);
+    return result;
+  } catch (const std::invalid_argument&) {
+    reach::agent::rethrowConfigErrorFrom(source);
   }
-  return reach::agent::applyOverrides(yaml, sets);
 }
 
 int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string& out,
@@ -210,6 +218,14 @@ int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string&
                r.completed ? "finished" : "interrupted", static_cast<long long>(r.episodes),
                static_cast<long long>(r.env_steps), static_cast<long long>(r.updates),
                r.wall_time_s, r.session_time_s, r.final_threshold, r.checkpoint_dir.c_str());
+  if (r.completed && r.episodes != config.totalEpisodes()) {
+    std::fprintf(stderr,
+                 "reach-agent: %lld episodes where the config asks for %lld: a stage ends with "
+                 "the step of its %d sessions that reaches its count, and every episode of that "
+                 "step is kept\n",
+                 static_cast<long long>(r.episodes), static_cast<long long>(config.totalEpisodes()),
+                 config.num_envs);
+  }
   if (!r.completed) {
     std::fprintf(stderr, "reach-agent: continue with --resume --out %s\n", out.c_str());
     status.finish("interrupted");
@@ -333,6 +349,9 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // Past a file size limit a write then fails with EFBIG, reported like a full disk, instead
+  // of the process dying without a word.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     if (!*report) resolveSecurity(common);
     if (*train) return runTrain(targs, common);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -47,10 +48,16 @@ void RunStatusFile::update(const ProgressInfo& info, double wall_time_s, bool fo
   write();
 }
 
-void RunStatusFile::finish(const std::string& state, const std::string& error) {
-  status_.state = state;
-  status_.error = error;
-  write();
+void RunStatusFile::finish(const std::string& state, const std::string& error) noexcept {
+  try {
+    status_.state = state;
+    status_.error = error;
+    write();
+  } catch (const std::exception& e) {
+    // Called from error handlers: the error that ends the run must not be lost to this one.
+    std::fprintf(stderr, "reach-agent: cannot record the run's state '%s' in %s: %s\n",
+                 state.c_str(), path_.c_str(), e.what());
+  }
 }
 
 void RunStatusFile::write() { writeFileAtomically(path_, runStatusJson(status_), false); }
@@ -71,7 +78,8 @@ std::string runStatusJson(const RunStatus& s) {
                       {"episodes_per_s", s.episodes_per_s},
                       {"wall_time_s", s.wall_time_s}};
   if (!s.error.empty()) j["error"] = s.error;
-  return j.dump(2) + "\n";
+  // Names and messages may carry bytes from files that are not UTF-8: U+FFFD, not a throw.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::optional<RunStatus> readRunStatus(const std::string& path) {

@@ -13,6 +13,7 @@
 #include "reach/agent/latent_model.h"
 #include "reach/agent/progress.h"
 #include "reach/agent/training_metrics.h"
+#include "reach/common/atomic_file.h"
 #include "reach/common/rng.h"
 #include "reach/nn/binary_io.h"
 
@@ -72,6 +73,20 @@ void validateStages(const ExperimentConfig& c) {
   }
 }
 
+// The state file agrees with the manifest that names it (both passed their checksums, so a
+// disagreement means files of different checkpoints, or a bug).
+void checkResumedState(const CheckpointFiles& files, const RunState& st) {
+  const TrainCounters& k = st.counters;
+  if (k.stage != files.stage || k.episodes != files.episodes || k.stage_episodes < 0 ||
+      k.stage_episodes > k.episodes || !(st.wall_time_s >= 0.0)) {
+    throw std::runtime_error(
+        files.state + ": stage " + std::to_string(k.stage) + ", " + std::to_string(k.episodes) +
+        " episodes (" + std::to_string(k.stage_episodes) + " in the stage), but " + files.manifest +
+        " says stage " + std::to_string(files.stage) + ", " + std::to_string(files.episodes) +
+        " episodes: the checkpoint's files do not belong together");
+  }
+}
+
 // Everything one stage trains with.
 struct StageEnvs {
   std::unique_ptr<rl::VecGoalEnv> train, curriculum;
@@ -116,6 +131,9 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
   std::optional<RunFolderLock> own_lock;
   if (!o.lock || o.lock->dir() != o.out_dir) own_lock.emplace(o.out_dir);
   std::filesystem::create_directories(o.out_dir);
+  // The folder is locked: what a killed trainer was writing will never be renamed into place.
+  removeLeftTemporaries(o.out_dir);
+  removeLeftTemporaries(checkpointDirOf(o.out_dir));
   const std::string latent_model =
       c.observation.latent() ? prepareLatentModel(c, envs, o.out_dir, o.progress_stream) : "";
   CheckpointDir checkpoints(checkpointDirOf(o.out_dir));
@@ -129,7 +147,9 @@ TrainOutcome train(const ExperimentConfig& c, const std::string& config_yaml, En
   if (o.resume) {
     const auto files = checkpoints.latest();
     if (!files) throw std::runtime_error("--resume: no checkpoint in " + checkpoints.dir());
+    checkStageInConfig(*files, static_cast<int>(c.stages.size()));
     loadState(nn::loadBytes(files->state), st, *curriculum, rolling);
+    checkResumedState(*files, st);
     stage_envs = makeStageEnvs(c, st.counters.stage, envs, latent_model);
     agent =
         makeAgent(c, stage_envs->train->spec(), envs.goalOffsetInObs(), curriculum->threshold());

@@ -1,9 +1,13 @@
 #include "reach/agent/training_metrics.h"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace reach::agent {
 
@@ -42,6 +46,10 @@ void RollingStats::load(nn::BinaryReader& r) {
   r.expectTag("rolling-stats");
   window_ = r.pod<std::int32_t>();
   const int n = r.pod<std::int32_t>();
+  if (window_ < 1 || n < 0 || n > window_) {
+    throw std::runtime_error("rolling-stats: window " + std::to_string(window_) + " holding " +
+                             std::to_string(n) + " episodes");
+  }
   success_.clear();
   distance_.clear();
   success_sum_ = 0;
@@ -49,6 +57,7 @@ void RollingStats::load(nn::BinaryReader& r) {
   for (int i = 0; i < n; ++i) {
     const auto s = r.pod<std::uint8_t>();
     const auto d = r.pod<double>();
+    if (!(d >= 0.0) || !std::isfinite(d)) throw std::runtime_error("rolling-stats: bad distance");
     add(s != 0, d);
   }
 }
@@ -78,6 +87,8 @@ void MetricsCsv::append(const MetricsRow& row) {
                     row.rolling_distance, row.wall_time_s);
   out_.write(line, n);
   out_.flush();
+  // A full disk or a file size limit: say so, as the checkpoint writes do.
+  if (!out_) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
   length_ += static_cast<std::uint64_t>(n);
 }
 

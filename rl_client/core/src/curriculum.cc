@@ -1,8 +1,22 @@
 #include "reach/rl/curriculum.h"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace reach::rl {
+namespace {
+
+// A success threshold read back from a checkpoint: a distance in metres.
+double checkedThreshold(double t) {
+  if (!std::isfinite(t) || t <= 0.0 || t > 10.0) {
+    throw std::runtime_error("curriculum: threshold " + std::to_string(t) + " m is not one");
+  }
+  return t;
+}
+
+}  // namespace
 
 double ThresholdSteps::lowered(double threshold) const {
   // Small tolerance: 0.11 reached by repeated float subtraction must still count as >= 0.11.
@@ -29,8 +43,9 @@ void ConsecutiveSuccessScheduler::save(nn::BinaryWriter& w) const {
 
 void ConsecutiveSuccessScheduler::load(nn::BinaryReader& r) {
   r.expectTag("consecutive-success-scheduler");
-  threshold_ = r.pod<double>();
+  threshold_ = checkedThreshold(r.pod<double>());
   streak_ = r.pod<int>();
+  if (streak_ < 0) throw std::runtime_error("consecutive-success-scheduler: negative streak");
 }
 
 EvaluationScheduler::EvaluationScheduler(ThresholdSteps steps, std::int64_t every_steps,
@@ -60,8 +75,9 @@ void EvaluationScheduler::save(nn::BinaryWriter& w) const {
 
 void EvaluationScheduler::load(nn::BinaryReader& r) {
   r.expectTag("evaluation-scheduler");
-  threshold_ = r.pod<double>();
+  threshold_ = checkedThreshold(r.pod<double>());
   last_eval_ = r.pod<std::int64_t>();
+  if (last_eval_ < 0) throw std::runtime_error("evaluation-scheduler: negative step count");
 }
 
 }  // namespace reach::rl

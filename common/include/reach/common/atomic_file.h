@@ -13,4 +13,10 @@ namespace reach {
 void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
                          bool durable = true);
 
+// Removes the temporary files (".NAME.tmp.PID.N") that writeFileAtomically left in dir when
+// its process died mid-write; returns how many. Only for a folder no other process writes
+// (a locked run folder): a write in progress would lose its temporary. PIDs are not checked,
+// since a restarted container reuses its dead predecessor's.
+int removeLeftTemporaries(const std::filesystem::path& dir);
+
 }  // namespace reach

@@ -166,6 +166,9 @@ ExperimentConfig loadExperimentConfig(const std::string& path,
 // the last stage's (the earlier stages keep theirs).
 std::string totalEpisodesOverride(const std::string& yaml_text, std::int64_t total);
 std::string readTextFile(const std::string& path);
+// Inside a catch block of std::invalid_argument: rethrows the config error in flight with
+// where the config came from (a file) in its message.
+[[noreturn]] void rethrowConfigErrorFrom(const std::string& source);
 // The YAML text with the overrides applied (stored in checkpoints so a resume or an
 // evaluation sees exactly the configuration that trained).
 std::string applyOverrides(const std::string& yaml_text, const std::vector<std::string>& overrides);

@@ -41,6 +41,7 @@ class ImageTargetEnv final : public rl::VecEnvWrapper {
   const Eigen::Vector3d& trueTarget(int i) const { return truth_.at(i); }
   const Eigen::Vector3d& estimate(int i) const { return estimate_.at(i); }
   vision::ExtractionStatus status(int i) const { return status_.at(i); }
+  // Of the episodes reset with a seed (those the caller scores).
   const ImageTargetStats& stats() const { return stats_; }
 
  private:

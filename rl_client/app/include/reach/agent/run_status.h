@@ -37,8 +37,9 @@ class RunStatusFile {
   void setExperiment(std::string name, std::string algorithm);
   // Cheap when called every step: writes at most every kStatusInterval (force: now).
   void update(const ProgressInfo& info, double wall_time_s, bool force = false);
-  // The final state (finished, interrupted or failed), written at once.
-  void finish(const std::string& state, const std::string& error = {});
+  // The final state (finished, interrupted or failed), written at once. Never throws (it runs
+  // in error handlers): a failure to write is printed on stderr.
+  void finish(const std::string& state, const std::string& error = {}) noexcept;
 
  private:
   void write();
