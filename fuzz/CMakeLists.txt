@@ -15,7 +15,7 @@ function(reach_fuzz_target name)
 endfunction()
 
 reach_fuzz_target(experiment_config reach_agent_app)
-reach_fuzz_target(checkpoint_manifest reach_agent_app)
+reach_fuzz_target(checkpoint_manifest reach_agent_app nlohmann_json::nlohmann_json)
 reach_fuzz_target(agent_file reach_rl)
 reach_fuzz_target(urdf reach_sim)
 reach_fuzz_target(scene_config reach_sim)

@@ -260,6 +260,25 @@ TEST(RunStatus, WritesWhateverTheNamesHoldAndFinishNeverThrows) {
   fs::remove(out);
 }
 
+TEST(RunStatus, ValuesOutOfRangeAreRefused) {
+  const fs::path out = test::scratchDir("status_ranges");
+  const std::string path = runStatusPathOf(out.string());
+  RunStatusFile(out.string()).finish("finished");
+  const std::string good = slurp(path);
+  ASSERT_TRUE(readRunStatus(path));
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"\"finished\"", "\"launched\""},
+        {"\"episodes\": 0", "\"episodes\": -5"},
+        {"\"stage\": 0", "\"stage\": -1"},
+        {"\"pid\": ", "\"pid\": -"}}) {
+    std::string bad = good;
+    ASSERT_NE(bad.find(from), std::string::npos) << from << " in " << good;
+    bad.replace(bad.find(from), from.size(), to);
+    spit(path, bad);
+    EXPECT_TRUE(has(errorOf([&] { readRunStatus(path); }), "out of range")) << to;
+  }
+}
+
 #ifdef REACH_AGENT_BIN
 struct Exit {
   int code = -1, signal = 0;

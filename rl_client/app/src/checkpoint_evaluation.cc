@@ -129,7 +129,11 @@ CheckpointAgent loadCheckpointAgent(const std::string& dir, EnvProvider& envs,
   }
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   CheckpointAgent a;
-  a.config = parseExperimentConfig(yaml, sets);
+  try {
+    a.config = parseExperimentConfig(yaml, sets);
+  } catch (const std::invalid_argument&) {
+    rethrowConfigErrorFrom(files->config);
+  }
   checkStageInConfig(*files, static_cast<int>(a.config.stages.size()));
   a.space = agentSpaceForStage(a.config, files->stage);
   a.episodes = files->episodes;

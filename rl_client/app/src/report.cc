@@ -103,7 +103,11 @@ ExperimentConfig savedConfig(const fs::path& seed_dir) {
   if (!dir) throw std::runtime_error("no checkpoint with the run's config");
   const auto files = CheckpointDir(*dir).latest();
   if (!files) throw std::runtime_error("no complete checkpoint with the run's config");
-  return parseExperimentConfig(nn::loadBytes(files->config));
+  try {
+    return parseExperimentConfig(nn::loadBytes(files->config));
+  } catch (const std::invalid_argument&) {
+    rethrowConfigErrorFrom(files->config);
+  }
 }
 
 struct SeedDir {

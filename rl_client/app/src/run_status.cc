@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -82,6 +83,24 @@ std::string runStatusJson(const RunStatus& s) {
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
+namespace {
+
+// A status file is written by a trainer, but anything may sit in a runs folder.
+void checkRanges(const std::string& path, const RunStatus& s) {
+  const ProgressInfo& p = s.progress;
+  const bool known = s.state == "running" || s.state == "evaluating" || s.state == "finished" ||
+                     s.state == "interrupted" || s.state == "failed";
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!known || s.pid <= 0 || p.episodes < 0 || p.total_episodes < 0 || p.stage < 0 ||
+      p.stages < 0 || !finite(p.threshold) || !finite(p.rolling_success) ||
+      !finite(p.rolling_distance) || !finite(s.episodes_per_s) || !finite(s.wall_time_s)) {
+    throw std::runtime_error(path + ": a value out of range (state '" + s.state + "', pid " +
+                             std::to_string(s.pid) + ")");
+  }
+}
+
+}  // namespace
+
 std::optional<RunStatus> readRunStatus(const std::string& path) {
   std::ifstream in(path);
   if (!in) return std::nullopt;
@@ -105,6 +124,7 @@ std::optional<RunStatus> readRunStatus(const std::string& path) {
     s.episodes_per_s = j.at("episodes_per_s").get<double>();
     s.wall_time_s = j.at("wall_time_s").get<double>();
     s.error = j.value("error", "");
+    checkRanges(path, s);
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": not a run status file (" + e.what() + ")");
