@@ -3,7 +3,9 @@
 #include <png.h>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -12,6 +14,13 @@
 
 namespace reach::png {
 namespace {
+
+// What a decode may allocate: 2^24 pixels (48 MiB of RGB) is the largest frame a reach-server
+// sends (rpc::kMaxFrameSide squared), and a few kB of zeros can claim 16384 x 16384 (768 MiB).
+constexpr png_uint_32 kMaxSide = 16384;
+constexpr std::uint64_t kMaxPixels = std::uint64_t{1} << 24;
+// Such a frame stored uncompressed, with room to spare; files past it are not frames.
+constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{64} << 20;
 
 // libpng reports errors through longjmp; the message is kept to throw once back in C++.
 struct ErrorSink {
@@ -64,8 +73,11 @@ void readHeader(png_structp png, png_infop info, Source* src, RgbImage* out) {
   png_set_read_fn(png, src, readBytes);
   png_read_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
-  if (w == 0 || h == 0 || w > 16384 || h > 16384) {
+  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide) {
     png_error(png, "the image size is out of range (1..16384 pixels a side)");
+  }
+  if (std::uint64_t{w} * h > kMaxPixels) {
+    png_error(png, "the image has more than 16777216 pixels (4096 x 4096)");
   }
   const int bit_depth = png_get_bit_depth(png, info);
   const int color = png_get_color_type(png, info);
@@ -102,6 +114,21 @@ bool readRowsGuarded(png_structp png, png_bytep* rows) {
   png_read_image(png, rows);
   png_read_end(png, nullptr);
   return true;
+}
+
+// A FIFO or a device (/dev/zero) would be read without end, a huge file whole.
+void checkFile(const std::string& path) {
+  std::error_code ec;
+  const auto type = std::filesystem::status(path, ec).type();
+  if (ec) return;  // the open below says why
+  if (type != std::filesystem::file_type::regular) {
+    throw std::invalid_argument(path + ": not a regular file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxFileBytes) {
+    throw std::invalid_argument(path + ": " + std::to_string(size) +
+                                " bytes, over the 64 MiB of any frame's PNG");
+  }
 }
 
 }  // namespace
@@ -154,6 +181,7 @@ void writeFile(const std::string& path, const RgbImage& image) {
 }
 
 RgbImage readFile(const std::string& path) {
+  checkFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

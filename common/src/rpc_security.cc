@@ -1,8 +1,8 @@
 #include "reach/common/rpc_security.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +11,9 @@ namespace {
 
 // A token file or a PEM is a few kB; anything far larger is the wrong file.
 constexpr std::size_t kMaxSecretFileBytes = 1 << 20;
+// A token travels in every call's metadata, which gRPC limits to 8 KiB in all; `openssl rand
+// -hex 32` makes 64 characters.
+constexpr std::size_t kMaxTokenLength = 1024;
 
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() &&
@@ -33,14 +36,19 @@ void ClientSecurity::validate() const {
 }
 
 std::string readSecretFile(const std::string& path, std::string_view option) {
+  const std::string where = std::string(option) + " " + path;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(where + ": a folder");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(std::string(option) + " " + path + ": cannot read the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string s = std::move(text).str();
-  if (s.empty()) throw std::runtime_error(std::string(option) + " " + path + ": the file is empty");
+  if (!in) throw std::runtime_error(where + ": cannot read the file");
+  // One byte past the limit and no more: a pipe is fine (--token-file <(...)), but a device
+  // such as /dev/zero never ends.
+  std::string s(kMaxSecretFileBytes + 1, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  s.resize(static_cast<std::size_t>(in.gcount()));
+  if (s.empty()) throw std::runtime_error(where + ": the file is empty");
   if (s.size() > kMaxSecretFileBytes) {
-    throw std::runtime_error(std::string(option) + " " + path + ": over 1 MiB, not a PEM or token");
+    throw std::runtime_error(where + ": over 1 MiB, not a PEM or token");
   }
   return s;
 }
@@ -51,6 +59,11 @@ void checkToken(std::string_view token, std::string_view source) {
                              std::to_string(token.size()) + " characters, at least " +
                              std::to_string(kMinTokenLength) +
                              " are needed (make one with: openssl rand -hex 32)");
+  }
+  if (token.size() > kMaxTokenLength) {
+    throw std::runtime_error(std::string(source) + ": the token has " +
+                             std::to_string(token.size()) + " characters, more than the " +
+                             std::to_string(kMaxTokenLength) + " a call's metadata may carry");
   }
   for (char c : token) {
     if (c <= ' ' || c > '~') {

@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
+#include <string>
+#include <string_view>
 
 namespace reach::png {
 namespace {
@@ -65,6 +68,59 @@ TEST(Png, FilesAreWrittenWholeAndErrorsNameThePath) {
     EXPECT_NE(std::string(e.what()).find("b.png"), std::string::npos) << e.what();
   }
   EXPECT_THROW(readFile((dir / "missing.png").string()), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+std::uint32_t crc32(std::string_view bytes) {
+  std::uint32_t c = 0xffffffffu;
+  for (unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// A PNG whose header claims width x height (its CRC made good again): what a decompression
+// bomb looks like to the decoder before any pixel is read.
+std::string claiming(std::uint32_t width, std::uint32_t height) {
+  std::string bytes = encode(gradient(1, 1));
+  const auto put = [&](std::size_t at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>(v >> (24 - 8 * i));
+  };
+  put(16, width);  // signature (8), IHDR length (4) and type (4), then width and height
+  put(20, height);
+  put(29, crc32(std::string_view(bytes).substr(12, 17)));
+  return bytes;
+}
+
+void expectRefused(const std::function<void()>& read, const std::string& words) {
+  try {
+    read();
+    ADD_FAILURE() << "read (expected: " << words << ")";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
+TEST(Png, SizesThatWouldAllocateTooMuchAreRefusedBeforeDecoding) {
+  // 8192 x 8192 is within the side limit but would take 192 MiB.
+  expectRefused([] { decode(claiming(8192, 8192)); }, "more than 16777216 pixels");
+  expectRefused([] { decode(claiming(16385, 1)); }, "out of range");
+  expectRefused([] { decode(claiming(0, 5)); }, "");
+  // 16384 x 1024 is as many pixels as 4096 x 4096: a wide frame still passes the size check
+  // (and then fails for want of pixel data).
+  expectRefused([] { decode(claiming(16384, 1024)); }, "damaged PNG");
+}
+
+TEST(Png, ReadFileRefusesFoldersAndHugeFilesWithoutReadingThem) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("reach_png_limits_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "folder.png");
+  expectRefused([&] { readFile((dir / "folder.png").string()); }, "not a regular file");
+  const auto huge = dir / "huge.png";
+  std::ofstream(huge) << "x";
+  std::filesystem::resize_file(huge, (std::uintmax_t{64} << 20) + 1);  // sparse: no disk used
+  expectRefused([&] { readFile(huge.string()); }, "over the 64 MiB");
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@ add_executable(nn_test
   gradient_test.cc
   keypoint_learning_test.cc
   kernel_test.cc
+  file_values_test.cc
   optimizer_io_test.cc
   spatial_softargmax_test.cc)
 target_link_libraries(nn_test PRIVATE reach_nn GTest::gtest_main)

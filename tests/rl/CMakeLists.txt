@@ -8,6 +8,7 @@ add_executable(rl_test
   critic_ensemble_test.cc
   dropped_episode_test.cc
   fork_join_test.cc
+  loaded_values_test.cc
   pixel_actor_test.cc
   training_options_test.cc)
 target_link_libraries(rl_test PRIVATE reach_rl GTest::gtest_main)

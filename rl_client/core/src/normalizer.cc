@@ -1,6 +1,8 @@
 #include "reach/rl/normalizer.h"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace reach::rl {
 
@@ -55,8 +57,13 @@ void Normalizer::load(nn::BinaryReader& r) {
   count_ = r.pod<double>();
   clip_ = r.pod<double>();
   eps_ = r.pod<double>();
+  // NaN fails every comparison below, so each test is written to pass only for good values.
+  if (!(count_ >= 0 && std::isfinite(count_))) r.fail("count " + std::to_string(count_));
+  if (!(clip_ > 0 && std::isfinite(clip_))) r.fail("clip " + std::to_string(clip_));
+  if (!(eps_ > 0 && std::isfinite(eps_))) r.fail("epsilon " + std::to_string(eps_));
   r.vector(mean_);
   r.vector(m2_);
+  if ((m2_.array() < 0).any()) r.fail("a sum of squared deviations is negative");
   refreshCache();
 }
 

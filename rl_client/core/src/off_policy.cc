@@ -1,8 +1,10 @@
 #include "reach/rl/off_policy.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "reach/nn/archive_file.h"
 #include "reach/rl/async_step.h"
@@ -20,6 +22,34 @@ constexpr std::uint64_t kEvalStream = 2;
 
 TransitionDims dimsOf(const OffPolicyConfig& c) {
   return {c.obs_dim, c.goal_dim, c.action_dim, c.pixel_bytes};
+}
+
+std::int64_t checkedCount(std::int64_t n, const char* what) {
+  if (n < 0) throw std::runtime_error(std::string(what) + " " + std::to_string(n) + " is negative");
+  return n;
+}
+
+// xoshiro's all-zero state is a fixed point (every draw 0, and normal() would wait forever
+// for a positive uniform); the cached normal is a flag and a finite value.
+Rng::State checkedRngState(const Rng::State& s, const char* what) {
+  const bool zero = s.s[0] == 0 && s.s[1] == 0 && s.s[2] == 0 && s.s[3] == 0;
+  if (zero || s.has_cached_normal > 1 || !std::isfinite(s.cached_normal)) {
+    throw std::runtime_error(std::string(what) +
+                             " random state is not one the generator can reach");
+  }
+  return s;
+}
+
+RewardFunction checkedReward(RewardType type, double threshold) {
+  const auto t = static_cast<int>(type);
+  if (t < static_cast<int>(RewardType::kSparse) || t > static_cast<int>(RewardType::kExtraDense)) {
+    throw std::runtime_error("reward type " + std::to_string(t) + " is unknown");
+  }
+  if (!(threshold > 0.0 && std::isfinite(threshold))) {
+    throw std::runtime_error("reward threshold " + std::to_string(threshold) +
+                             " is not a positive distance");
+  }
+  return {type, threshold};
 }
 
 }  // namespace
@@ -438,14 +468,12 @@ void OffPolicyAgent::load(const std::string& path) {
         r.pod<int>() != config_.action_dim) {
       throw std::runtime_error("another agent's dimensions (observation, goal, action)");
     }
-    env_steps_ = r.pod<std::int64_t>();
-    updates_ = r.pod<std::int64_t>();
-    rng_.setState(r.pod<Rng::State>());
-    eval_rng_.setState(r.pod<Rng::State>());
-    RewardFunction reward;
-    reward.type = r.pod<RewardType>();
-    reward.threshold = r.pod<double>();
-    sampler_.reward() = reward;
+    env_steps_ = checkedCount(r.pod<std::int64_t>(), "environment steps");
+    updates_ = checkedCount(r.pod<std::int64_t>(), "updates");
+    rng_.setState(checkedRngState(r.pod<Rng::State>(), "the agent's"));
+    eval_rng_.setState(checkedRngState(r.pod<Rng::State>(), "the evaluation's"));
+    const auto reward_type = r.pod<RewardType>();
+    sampler_.reward() = checkedReward(reward_type, r.pod<double>());
     obs_norm_.load(r);
     goal_norm_.load(r);
     loadModel(r);
@@ -453,7 +481,7 @@ void OffPolicyAgent::load(const std::string& path) {
     in_flight_.reset();
     saved_seeds_.clear();
     if (version >= 3) {
-      vec_steps_ = r.pod<std::int64_t>();
+      vec_steps_ = checkedCount(r.pod<std::int64_t>(), "vector steps");
       const auto envs = r.pod<std::uint32_t>();
       if (envs > 1u << 16) throw std::runtime_error("environment count out of range");
       saved_seeds_.resize(2 * static_cast<std::size_t>(envs));

@@ -1,7 +1,9 @@
 #include "reach/rl/replay_buffer.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace reach::rl {
 namespace {
@@ -150,6 +152,49 @@ void ReplayBuffer::load(nn::BinaryReader& r) {
       throw std::runtime_error("checkpoint: replay frames differ in size");
     }
     r.raw(pixels.data(), pixels.size());
+  }
+  checkLoaded(r);
+}
+
+// The ring's positions index the slots and HER walks episodes through them, so each must
+// be what addEpisode could have left: a slot outside the ring, or one outside its own
+// episode, would be read out of bounds; no valid slot below size() would make sampling spin.
+void ReplayBuffer::checkLoaded(const nn::BinaryReader& r) const {
+  const auto range = [&](const char* what, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+    if (v < lo || v > hi) {
+      r.fail(std::string(what) + " " + std::to_string(v) + " outside [" + std::to_string(lo) +
+             ", " + std::to_string(hi) + "]");
+    }
+  };
+  range("position", pos_, 0, capacity_ - 1);
+  range("size", size_, 0, capacity_);
+  // Until the ring is full it fills from slot 0, so the next episode goes where size() ends;
+  // anywhere else it would be stored past size(), where sampling never looks.
+  if (size_ < capacity_ && pos_ != size_) {
+    r.fail("position " + std::to_string(pos_) + " of a ring filled to " + std::to_string(size_) +
+           " (the two are equal until it is full)");
+  }
+  range("episodes added", episodes_added_, 0, std::numeric_limits<std::int64_t>::max());
+  int valid = 0;
+  for (int i = 0; i < capacity_; ++i) {
+    const std::int64_t start = ep_start_[i], len = ep_len_[i];
+    const std::int64_t max_len = i < size_ ? capacity_ : 0;  // slots past size() were never used
+    if (start < 0 || start >= capacity_ || len < 0 || len > max_len ||
+        (len > 0 && (i - start + capacity_) % capacity_ >= len)) {
+      r.fail("slot " + std::to_string(i) + " of " + std::to_string(size_) +
+             " filled claims an episode of " + std::to_string(len) + " steps from slot " +
+             std::to_string(start) + ", which cannot hold it");
+    }
+    valid += len > 0;
+  }
+  if (valid != valid_count_) {
+    r.fail("valid count " + std::to_string(valid_count_) + ", but " + std::to_string(valid) +
+           " slots hold an episode");
+  }
+  for (const VecR* flags : {&terminated, &success}) {
+    if (((flags->array() != 0) && (flags->array() != 1)).any()) {
+      r.fail("a terminated or success flag is neither 0 nor 1");
+    }
   }
 }
 

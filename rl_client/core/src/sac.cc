@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "reach/rl/hindsight_bc.h"
 
@@ -237,6 +239,9 @@ void Sac::loadModel(nn::BinaryReader& r) {
   actor_opt_.load(r);
   critics_.load(r);
   log_alpha_ = r.pod<Real>();
+  if (!std::isfinite(log_alpha_)) {
+    throw std::runtime_error("checkpoint: sac: log alpha " + std::to_string(log_alpha_));
+  }
   alpha_opt_.load(r);
   if (encoder_) {
     encoder_->load(r);

@@ -3,6 +3,7 @@
 // Moments live in one flat vector so the state saves and loads as a unit.
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -74,8 +75,14 @@ class Adam {
   void load(BinaryReader& r) {
     r.expectTag("adam");
     t_ = r.pod<std::int64_t>();
+    // Bounded so that the next ++t_ cannot overflow.
+    if (t_ < 0 || t_ > (std::int64_t{1} << 62)) {
+      r.fail("step count " + std::to_string(t_) + " out of range");
+    }
     r.vector(m_);
     r.vector(v_);
+    // v is a mean of squares: a negative one makes its square root NaN.
+    if ((v_.array() < T(0)).any()) r.fail("a second moment is negative");
   }
 
  private:

@@ -2,6 +2,7 @@
 // Little binary archive for checkpoints: tagged, length-checked records appended to a string
 // (written atomically by the caller) and read back with shape checks, so a checkpoint from a
 // different network layout fails loudly instead of loading garbage.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -63,6 +64,8 @@ class BinaryReader {
       throw std::runtime_error("checkpoint: expected section '" + std::string(t) + "', found '" +
                                std::string(bytes_.data() + pos_, n) + "'");
     }
+    section_pos_ = pos_;
+    section_len_ = n;
     pos_ += n;
   }
   // Reads into m, which must already have the saved shape.
@@ -79,6 +82,7 @@ class BinaryReader {
     need(sizeof(T) * m.size());
     std::memcpy(m.data(), bytes_.data() + pos_, sizeof(T) * m.size());
     pos_ += sizeof(T) * m.size();
+    if constexpr (std::is_floating_point_v<T>) requireFinite(m);
   }
   template <typename T>
   void vector(Vec<T>& v) {
@@ -92,14 +96,38 @@ class BinaryReader {
     pos_ += n;
   }
   bool atEnd() const { return pos_ == bytes_.size(); }
+  // Bytes not yet read: what a size read from the file is checked against before anything of
+  // that size is allocated.
+  std::size_t remaining() const { return bytes_.size() - pos_; }
+  // The last section tag read, for messages ("" before the first).
+  std::string_view section() const {
+    return std::string_view(bytes_.data() + section_pos_, section_len_);
+  }
+  // Throws "checkpoint: section 'S': what" (the owner's range checks, named like the reader's).
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error("checkpoint: section '" + std::string(section()) + "': " + what);
+  }
 
  private:
+  // Weights, moments and stored transitions are finite in every file this code writes; a NaN
+  // would spread through every later update without an error.
+  template <typename T>
+  void requireFinite(const Mat<T>& m) const {
+    if (m.allFinite()) return;
+    Eigen::Index i = 0;
+    while (std::isfinite(m.data()[i])) ++i;
+    fail("a " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) +
+         " matrix holds a non-finite value (" + std::to_string(m.data()[i]) + " at row " +
+         std::to_string(i % m.rows()) + ", column " + std::to_string(i / m.rows()) + ")");
+  }
   void need(std::size_t n) const {
     // Written so that a huge n read from a damaged file cannot wrap around.
     if (n > bytes_.size() - pos_) throw std::runtime_error("checkpoint: truncated");
   }
   std::string bytes_;
   std::size_t pos_ = 0;
+  // Offsets, not a view: a moved reader's short string moves its characters.
+  std::size_t section_pos_ = 0, section_len_ = 0;
 };
 
 // Whole-file helpers (atomic write, throwing read).

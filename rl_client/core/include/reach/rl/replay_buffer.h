@@ -78,6 +78,7 @@ class ReplayBuffer {
 
  private:
   void invalidateEpisodeAt(int i);
+  void checkLoaded(const nn::BinaryReader& r) const;
   TransitionDims dims_;
   int capacity_;
   int pos_ = 0, size_ = 0, valid_count_ = 0;
