@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include "reach/common/atomic_file.h"
@@ -69,6 +70,20 @@ void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
     const std::string what = e.what();
     if (what.rfind(prefix, 0) == 0) throw;
     throw fail(what);
+  }
+}
+
+void checkNetworkFits(const BinaryReader& r, std::int64_t weights, std::int64_t activations) {
+  if (activations < 0 || activations > kMaxFileActivations) {
+    throw std::runtime_error("the network it describes has " + std::to_string(activations) +
+                             " activations per frame, over the limit of " +
+                             std::to_string(kMaxFileActivations));
+  }
+  const std::uint64_t bytes = static_cast<std::uint64_t>(weights) * sizeof(float);
+  if (weights < 0 || bytes > r.remaining()) {
+    throw std::runtime_error("the network it describes has " + std::to_string(weights) +
+                             " weights, more than the " + std::to_string(r.remaining()) +
+                             " bytes left in the file hold");
   }
 }
 

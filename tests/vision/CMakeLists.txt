@@ -5,6 +5,7 @@ add_executable(vision_test
   classical_extractor_test.cc
   cnn_test.cc
   dataset_test.cc
+  model_file_values_test.cc
   occlusion_augmenter_test.cc
   silhouette_test.cc)
 target_link_libraries(vision_test PRIVATE reach_vision reach_vision_record reach_test_server reach_test_archive

@@ -1,8 +1,11 @@
 #include "reach/vision/cnn_locator.h"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+
+#include "reach/nn/archive_file.h"
 
 namespace reach::vision {
 namespace {
@@ -33,6 +36,22 @@ void check(const CnnConfig& c) {
   if (c.head_kernel < 1 || c.head_kernel > 15 || c.head_kernel % 2 == 0) {
     throw std::invalid_argument("CnnLocator: the heads' kernel must be odd, 1..15");
   }
+}
+
+// What a configuration read from a file would allocate, counted before anything is: the
+// convolutions' weights and one frame's activations (the heads counted as the heat map alone,
+// a lower bound is enough). check(c) bounds every factor, so no product overflows.
+void checkFits(const CnnConfig& c, const nn::BinaryReader& r) {
+  std::int64_t weights = 0, activations = std::int64_t{3} * c.width * c.height;
+  int in = 3, h = c.height, w = c.width;
+  for (std::size_t i = 0; i < c.channels.size(); ++i) {
+    const nn::Conv2dShape s = shape(in, c.channels[i], 3, c.strides[i], 1, h, w);
+    weights += s.patchSize() * s.out_channels;
+    activations += s.outPixels() * s.out_channels;
+    in = c.channels[i], h = s.outHeight(), w = s.outWidth();
+  }
+  weights += shape(in, 1, c.head_kernel, 1, c.head_kernel / 2, h, w).patchSize();
+  nn::checkNetworkFits(r, weights, activations);
 }
 
 // A padded 3x3 convolution at stride 2 centres its cell j on input cell 2j, so cell j of a map
@@ -263,6 +282,11 @@ CnnConfig readCnnConfig(nn::BinaryReader& r) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
+  if (!std::isfinite(c.z_reference) || !std::isfinite(c.z_scale)) {
+    throw std::runtime_error("height readout z_reference " + std::to_string(c.z_reference) +
+                             ", z_scale " + std::to_string(c.z_scale) + " (both must be finite)");
+  }
+  checkFits(c, r);
   return c;
 }
 

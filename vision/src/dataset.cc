@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -41,12 +43,49 @@ json viewJson(const CameraView& v) {
           {"rotation", rot}};
 }
 
+// A JSON integer within [lo, hi]: get<int>() would truncate 1.5, wrap 4294967297 to 1, and a
+// double beyond int's range is undefined behaviour.
+long long integerIn(const json& j, const char* key, long long lo, long long hi) {
+  const json& v = j.at(key);
+  if (!v.is_number_integer()) throw std::runtime_error(std::string(key) + " must be an integer");
+  const bool too_big = v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(hi);
+  const long long x = too_big ? hi : v.get<long long>();
+  if (too_big || x < lo) {
+    throw std::runtime_error(std::string(key) + " " + v.dump() + " is outside [" +
+                             std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return x;
+}
+
+// JSON has no NaN, but 1e999 parses as infinity.
+double finiteNumber(const json& j, const char* key) {
+  const json& v = j.at(key);
+  if (!v.is_number()) throw std::runtime_error(std::string(key) + " must be a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw std::runtime_error(std::string(key) + " must be finite");
+  return x;
+}
+
+double positiveNumber(const json& j, const char* key) {
+  const double x = finiteNumber(j, key);
+  if (!(x > 0))
+    throw std::runtime_error(std::string(key) + " " + j.at(key).dump() + " must be > 0");
+  return x;
+}
+
+std::string oneOf(const json& j, const char* key, std::initializer_list<const char*> values) {
+  const auto s = j.at(key).get<std::string>();
+  for (const char* v : values)
+    if (s == v) return s;
+  throw std::runtime_error(std::string(key) + " '" + s + "' is not one this build knows");
+}
+
 CameraView viewFrom(const json& j) {
   CameraView v;
-  v.width = j.at("width").get<int>();
-  v.height = j.at("height").get<int>();
-  v.intrinsics = {j.at("fx").get<double>(), j.at("fy").get<double>(), j.at("cx").get<double>(),
-                  j.at("cy").get<double>()};
+  v.width = static_cast<int>(integerIn(j, "width", 1, 4096));
+  v.height = static_cast<int>(integerIn(j, "height", 1, 4096));
+  v.intrinsics = {finiteNumber(j, "fx"), finiteNumber(j, "fy"), finiteNumber(j, "cx"),
+                  finiteNumber(j, "cy")};
   const auto& p = j.at("position");
   const auto& r = j.at("rotation");
   if (p.size() != 3 || r.size() != 9) throw std::runtime_error("camera position/rotation sizes");
@@ -103,16 +142,46 @@ FrameLabel parseRow(const std::string& line, const std::string& where) {
   } catch (const std::exception&) {
     throw std::runtime_error(where + ": seed '" + cells[1] + "' is not an unsigned integer");
   }
+  const auto flag = [&](int c) {
+    const double v = number(c);
+    if (v != 0 && v != 1) {
+      throw std::runtime_error(where + ": column " + std::to_string(c + 1) + " ('" + cells[c] +
+                               "') must be 0 or 1");
+    }
+    return v == 1;
+  };
   l.target = {number(2), number(3), number(4)};
   l.axis = {number(5), number(6), number(7)};
-  l.lying = number(8) != 0;
-  l.arm_moved = number(9) != 0;
+  if (!(std::abs(l.axis.norm() - 1.0) < 1e-6)) {
+    throw std::runtime_error(where + ": the cylinder axis (columns 6-8) is not a unit vector");
+  }
+  l.lying = flag(8);
+  l.arm_moved = flag(9);
   for (int j = 0; j < 6; ++j) l.q[j] = number(10 + j);
   l.visible_fraction = number(16);
+  // -1: not measured (the recorder's mark for frames of a moving arm it could not compare).
+  if (l.visible_fraction != -1 && !(l.visible_fraction >= 0 && l.visible_fraction <= 1)) {
+    throw std::runtime_error(where + ": visible fraction " + cells[16] +
+                             " is outside [0, 1] (or -1, not measured)");
+  }
   return l;
 }
 
+// A FIFO or a device would be read without end: a data set's files are regular files.
+void requireRegularFile(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) throw std::runtime_error(p.string() + " is not a regular file");
+}
+
+// meta.json is a few hundred bytes.
+constexpr std::uintmax_t kMaxMetaBytes = 1 << 20;
+
 std::string slurp(const fs::path& p) {
+  requireRegularFile(p);
+  std::error_code ec;
+  if (fs::file_size(p, ec) > kMaxMetaBytes && !ec) {
+    throw std::runtime_error(p.string() + " is over 1 MiB, not a data set's meta.json");
+  }
   std::ifstream in(p, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + p.string());
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -137,22 +206,30 @@ Dataset Dataset::open(const std::string& dir) {
   }
   try {
     const json meta = json::parse(slurp(meta_path));
-    if (meta.at("format").get<int>() != kFormatVersion) {
-      throw std::runtime_error("format " + std::to_string(meta.at("format").get<int>()) +
-                               ", this build reads " + std::to_string(kFormatVersion));
+    const long long format = integerIn(meta, "format", 0, std::numeric_limits<int>::max());
+    if (format != kFormatVersion) {
+      throw std::runtime_error("format " + std::to_string(format) + ", this build reads " +
+                               std::to_string(kFormatVersion));
     }
     d.info_.view = viewFrom(meta.at("camera"));
     const json& g = meta.at("cylinder");
-    d.info_.geometry = {g.at("radius").get<double>(), g.at("length").get<double>(),
-                        g.at("table_z").get<double>()};
-    d.info_.arm = meta.at("arm").get<std::string>();
-    d.info_.cylinder = meta.at("cylinder_body").get<std::string>();
-    d.info_.on_side_fraction = meta.at("on_side_fraction").get<double>();
+    d.info_.geometry = {positiveNumber(g, "radius"), positiveNumber(g, "length"),
+                        finiteNumber(g, "table_z")};
+    d.info_.arm = oneOf(meta, "arm", {"initial", "random"});
+    d.info_.cylinder = oneOf(meta, "cylinder_body", {"ghost", "physical"});
+    d.info_.on_side_fraction = finiteNumber(meta, "on_side_fraction");
+    if (!(d.info_.on_side_fraction >= 0 && d.info_.on_side_fraction <= 1)) {
+      throw std::runtime_error("on_side_fraction must be in [0, 1]");
+    }
+    if (!meta.at("seed").is_number_unsigned()) {
+      throw std::runtime_error("seed must be an unsigned integer");
+    }
     d.info_.seed = meta.at("seed").get<std::uint64_t>();
     d.info_.server_version = meta.value("server_version", "");
   } catch (const std::exception& e) {
     throw std::runtime_error(meta_path.string() + ": " + e.what());
   }
+  requireRegularFile(index_path);
   std::ifstream in(index_path);
   std::string line;
   if (!std::getline(in, line) || line != kHeader) {

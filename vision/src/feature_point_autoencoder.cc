@@ -1,5 +1,6 @@
 #include "reach/vision/feature_point_autoencoder.h"
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 
@@ -128,6 +129,30 @@ template void downsampleFrame<double>(const AutoencoderConfig&, const std::uint8
 
 namespace {
 constexpr nn::ArchiveFormat kFormat{"autoencoder model", "reach-feature-point-autoencoder", 2};
+
+// What the sizes read from a file would allocate, counted before anything is (the network:
+// keypoint_encoder.h's three 3x3 convolutions, the first at stride 2, then the decoder MLP).
+void checkFits(const AutoencoderConfig& c, const nn::BinaryReader& r) {
+  try {
+    checkConfig(c);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  for (int v : {c.channels1, c.channels2, c.points}) {
+    if (v < 1 || v > 1024) throw std::runtime_error("a layer size out of range (1..1024)");
+  }
+  const std::int64_t frame = std::int64_t{c.width} * c.height;
+  const std::int64_t map = std::int64_t{(c.width - 1) / 2 + 1} * ((c.height - 1) / 2 + 1);
+  const std::int64_t recon = std::int64_t{c.width / c.downsample} * (c.height / c.downsample) * 3;
+  const std::int64_t hidden = c.decoder_hidden;
+  const std::int64_t weights = 27 * c.channels1 + 9 * c.channels1 * c.channels2 +
+                               9 * c.channels2 * c.points +
+                               hidden * (2 * c.points + hidden + recon);
+  const std::int64_t activations =
+      3 * frame + map * (c.channels1 + c.channels2 + c.points) + 2 * hidden + recon;
+  nn::checkNetworkFits(r, weights, activations);
+}
+
 }  // namespace
 
 void saveAutoencoderModel(const std::string& path, const FeaturePointAutoencoder& model) {
@@ -149,6 +174,7 @@ FeaturePointAutoencoder loadAutoencoderModel(const std::string& path, int max_ba
                    &c.downsample}) {
       *v = r.pod<std::int32_t>();
     }
+    checkFits(c, r);
     try {
       model.emplace(c, max_batch);
     } catch (const std::invalid_argument& e) {

@@ -30,4 +30,13 @@ void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
 void loadArchiveFile(const std::string& path, const ArchiveFormat& format,
                      const std::function<void(BinaryReader&, std::uint32_t version)>& body);
 
+// One sample's activations a network built from a file's sizes may have: 2^26 values
+// (256 MiB of floats), hundreds of times what Reach's networks use (the CNN's default: 0.2 M).
+inline constexpr std::int64_t kMaxFileActivations = std::int64_t{1} << 26;
+
+// Before a network is built from sizes read from r: at least `weights` 4-byte values must be
+// left in the file, and `activations` (per sample) within kMaxFileActivations, so that a short
+// file that lies cannot allocate gigabytes. Throws std::runtime_error saying which.
+void checkNetworkFits(const BinaryReader& r, std::int64_t weights, std::int64_t activations);
+
 }  // namespace reach::nn
