@@ -8,6 +8,8 @@ add_library(reach_web STATIC
   src/base64.cc
   src/control_routes.cc
   src/live_updates.cc
+  src/request_body.cc
+  src/request_checks.cc
   src/run_folder.cc
   src/sim_client.cc
   src/trainer_processes.cc

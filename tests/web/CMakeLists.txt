@@ -11,6 +11,15 @@ target_compile_definitions(web_api_test PRIVATE REACH_SOURCE_ROOT="${REACH_SOURC
 add_dependencies(web_api_test reach-agent reach-server)
 gtest_discover_tests(web_api_test PROPERTIES TIMEOUT 300)
 
+# reach-web as a process of its own against hostile requests (its CPU read from /proc).
+add_executable(web_limits_test web_limits_test.cc)
+target_link_libraries(web_limits_test PRIVATE reach_agent_app reach_common
+  nlohmann_json::nlohmann_json PkgConfig::HTTPLIB GTest::gtest_main Threads::Threads)
+target_compile_definitions(web_limits_test PRIVATE REACH_SOURCE_ROOT="${REACH_SOURCE_ROOT}"
+  REACH_WEB_BIN="$<TARGET_FILE:reach-web>")
+add_dependencies(web_limits_test reach-web)
+gtest_discover_tests(web_limits_test PROPERTIES TIMEOUT 300)
+
 add_test(NAME web_browser_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.sh $<TARGET_FILE_DIR:reach-web> ${REACH_SOURCE_ROOT}
           ${CMAKE_BINARY_DIR}/web-screenshots)

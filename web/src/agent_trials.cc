@@ -8,6 +8,7 @@
 #include "reach/agent/trainer.h"
 #include "reach/agent/watched_episode.h"
 #include "reach/web/base64.h"
+#include "reach/web/request_checks.h"
 #include "reach/web/run_folder.h"
 #include "reach/web/sim_client.h"
 
@@ -15,15 +16,6 @@ using nlohmann::json;
 
 namespace reach::web {
 namespace {
-
-double coordinate(const json& body, const char* key) {
-  const auto it = body.find(key);
-  if (it == body.end() || !it->is_number())
-    throw BadRequest(std::string("'") + key + "' must be a number (metres on the table)");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw BadRequest(std::string("'") + key + "' must be finite");
-  return v;
-}
 
 void checkOnTable(const TableArea& t, double x, double y) {
   if (x < t.min_x || x > t.max_x || y < t.min_y || y > t.max_y) {
@@ -82,17 +74,13 @@ agent::CheckpointAgent& AgentTrials::agentFor(const std::string& run, bool refin
 }
 
 json AgentTrials::run(const json& body) {
-  if (!body.is_object()) throw BadRequest("the body must be a JSON object");
-  const auto name = body.find("run");
-  if (name == body.end() || !name->is_string())
-    throw BadRequest("'run' must name a run with a checkpoint");
-  const double x = coordinate(body, "x"), y = coordinate(body, "y");
+  const TryRequest r = parseTryRequest(body);
+  const double x = r.x, y = r.y;
   const TableArea table = sim_.table();
   checkOnTable(table, x, y);
-  const bool refine = body.value("refine", true);
 
   std::lock_guard lock(mu_);
-  agent::CheckpointAgent& a = agentFor(name->get<std::string>(), refine);
+  agent::CheckpointAgent& a = agentFor(r.run, r.refine);
   agent::WatchedEpisode w;
   try {
     w = agent::watchEpisode(a, *envs_, {x, y, table.target_z}, kTrajectoryRateHz);
@@ -103,7 +91,7 @@ json AgentTrials::run(const json& body) {
   }
   const std::vector<double> final_q =
       w.trajectory.empty() ? std::vector<double>{} : w.trajectory.back().q;
-  return {{"run", *name},
+  return {{"run", r.run},
           {"target", xyz(w.target)},
           {"achieved", xyz(w.achieved)},
           {"distance", w.distance},

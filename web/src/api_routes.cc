@@ -1,5 +1,7 @@
 // The reading routes of web/API.md and POST /api/try.
+#include "reach/common/version.h"
 #include "reach/nn/binary_io.h"
+#include "reach/web/request_checks.h"
 #include "web_app.h"
 
 namespace fs = std::filesystem;
@@ -33,11 +35,14 @@ json configs(const fs::path& root) {
 }  // namespace
 
 void addApiRoutes(httplib::Server& s, WebApp& app) {
+  // The runs folder by its name only: where it lies on this machine is none of a page's
+  // business.
   s.Get("/api/health", guarded([&](const auto&, auto& res) {
           sendJson(res, {{"ok", true},
+                         {"version", kVersion},
                          {"server", app.options.server},
                          {"server_up", app.sim.up()},
-                         {"runs", app.runs.root().string()}});
+                         {"runs", app.runs.root().filename().string()}});
         }));
   s.Get("/api/spec", guarded([&](const auto&, auto& res) { sendJson(res, app.sim.spec()); }));
   s.Get("/api/configs",
@@ -50,8 +55,8 @@ void addApiRoutes(httplib::Server& s, WebApp& app) {
           const fs::path f = app.runs.runFile(req.matches[1].str(), req.matches[2].str());
           res.set_content(nn::loadBytes(f.string()), contentType(f));
         }));
-  s.Post("/api/try", guarded([&](const auto& req, auto& res) {
-           sendJson(res, app.trials.run(jsonBody(req)));
+  s.Post("/api/try", withBody([&](const auto&, const std::string& body, auto& res) {
+           sendJson(res, app.trials.run(parseJsonObject(body)));
          }));
 }
 

@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "reach/agent/experiment_config.h"
+#include "reach/web/request_checks.h"
 #include "web_app.h"
 
 namespace fs = std::filesystem;
@@ -12,26 +13,6 @@ using nlohmann::json;
 
 namespace reach::web {
 namespace {
-
-std::vector<std::string> stringList(const json& body, const char* key) {
-  std::vector<std::string> out;
-  const auto it = body.find(key);
-  if (it == body.end() || it->is_null()) return out;
-  if (!it->is_array()) throw BadRequest(std::string("'") + key + "' must be a list of strings");
-  for (const auto& v : *it) {
-    if (!v.is_string()) throw BadRequest(std::string("'") + key + "' must be a list of strings");
-    out.push_back(v.get<std::string>());
-  }
-  return out;
-}
-
-std::optional<std::int64_t> positive(const json& body, const char* key) {
-  const auto it = body.find(key);
-  if (it == body.end() || it->is_null()) return std::nullopt;
-  if (!it->is_number_integer() || it->get<std::int64_t>() <= 0)
-    throw BadRequest(std::string("'") + key + "' must be a positive integer");
-  return it->get<std::int64_t>();
-}
 
 std::string defaultRunName(const std::string& config) {
   const std::time_t now = std::time(nullptr);
@@ -70,29 +51,22 @@ void ensureIdle(WebApp& app, const std::string& run) {
 void launch(WebApp& app, const fs::path& dir, std::vector<std::string> args) {
   args.insert(args.end(), {"--server", app.processes.server()});
   if (!app.processes.start(dir, args))
-    throw Conflict("a reach-agent process of this page still runs in " + dir.string());
+    throw Conflict("a reach-agent process of this page still runs in " + dir.filename().string());
 }
 
-void startRun(WebApp& app, const httplib::Request& req, httplib::Response& res) {
-  const json body = jsonBody(req);
-  if (!body.contains("config") || !body["config"].is_string())
-    throw BadRequest("'config' must name an experiment config (GET /api/configs)");
-  const std::string config = body["config"];
-  const auto sets = stringList(body, "overrides");
-  const auto episodes = positive(body, "episodes");
-  const fs::path file = checkedConfig(app, config, sets, episodes);
-  const std::string name =
-      body.contains("name") && body["name"].is_string() && !body["name"].get<std::string>().empty()
-          ? body["name"].get<std::string>()
-          : defaultRunName(config);
+void startRun(WebApp& app, const std::string& body, httplib::Response& res) {
+  // Every field is checked and bounded before the config parser sees the overrides.
+  const StartRequest r = parseStartRequest(parseJsonObject(body));
+  const fs::path file = checkedConfig(app, r.config, r.overrides, r.episodes);
+  const std::string name = r.name.empty() ? defaultRunName(r.config) : r.name;
   const fs::path dir = app.runs.runPath(name, false);
   if (fs::exists(dir)) {
     ensureIdle(app, name);
     throw Conflict("run '" + name + "' exists already; resume it or choose another name");
   }
   std::vector<std::string> args{"train", "--config", file.string(), "--out", dir.string()};
-  if (episodes) args.insert(args.end(), {"--episodes", std::to_string(*episodes)});
-  for (const auto& s : sets) args.insert(args.end(), {"--set", s});
+  if (r.episodes) args.insert(args.end(), {"--episodes", std::to_string(*r.episodes)});
+  for (const auto& s : r.overrides) args.insert(args.end(), {"--set", s});
   launch(app, dir, args);
   sendJson(res, {{"name", name}}, 201);
 }
@@ -115,10 +89,9 @@ void resumeRun(WebApp& app, const std::string& run, httplib::Response& res) {
   sendJson(res, {{"name", run}}, 202);
 }
 
-void evaluateRun(WebApp& app, const httplib::Request& req, const std::string& run,
+void evaluateRun(WebApp& app, const std::string& body, const std::string& run,
                  httplib::Response& res) {
-  const json body = req.body.empty() ? json::object() : jsonBody(req);
-  const auto episodes = positive(body, "episodes");
+  const auto episodes = parseEvalEpisodes(body.empty() ? json::object() : parseJsonObject(body));
   ensureIdle(app, run);
   if (app.runs.run(run)["checkpoint_episodes"].is_null())
     throw Conflict("run '" + run + "' has no checkpoint to evaluate");
@@ -131,13 +104,20 @@ void evaluateRun(WebApp& app, const httplib::Request& req, const std::string& ru
 }  // namespace
 
 void addControlRoutes(httplib::Server& s, WebApp& app) {
-  s.Post("/api/runs", guarded([&](const auto& req, auto& res) { startRun(app, req, res); }));
-  s.Post(R"(/api/runs/([^/]+)/stop)",
-         guarded([&](const auto& req, auto& res) { stopRun(app, req.matches[1].str(), res); }));
+  // Each takes a body (stop and resume ignore it): read and bounded like every other.
+  s.Post("/api/runs", withBody([&](const auto&, const std::string& body, auto& res) {
+           startRun(app, body, res);
+         }));
+  s.Post(R"(/api/runs/([^/]+)/stop)", withBody([&](const auto& req, const std::string&, auto& res) {
+           stopRun(app, req.matches[1].str(), res);
+         }));
   s.Post(R"(/api/runs/([^/]+)/resume)",
-         guarded([&](const auto& req, auto& res) { resumeRun(app, req.matches[1].str(), res); }));
-  s.Post(R"(/api/runs/([^/]+)/eval)", guarded([&](const auto& req, auto& res) {
-           evaluateRun(app, req, req.matches[1].str(), res);
+         withBody([&](const auto& req, const std::string&, auto& res) {
+           resumeRun(app, req.matches[1].str(), res);
+         }));
+  s.Post(R"(/api/runs/([^/]+)/eval)",
+         withBody([&](const auto& req, const std::string& body, auto& res) {
+           evaluateRun(app, body, req.matches[1].str(), res);
          }));
 }
 

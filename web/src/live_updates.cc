@@ -73,9 +73,14 @@ bool poll(WebApp& app, Watch& w, httplib::DataSink& sink) {
     sent = sent || !rows.empty();
   }
   const fs::path log = w.dir / kWebLog;
-  if (w.first) w.log_at = size(log);  // the page has the tail from GET /api/runs/<name>
-  for (std::string text; !(text = readFrom(log, w.log_at)).empty(); sent = true) {
+  const std::uintmax_t log_size = size(log);
+  if (w.first) w.log_at = log_size;  // the page has the tail from GET /api/runs/<name>
+  // Opened only when it grew: every viewer looks 20 times a second.
+  while (log_size > w.log_at) {
+    const std::string text = readFrom(log, w.log_at);
+    if (text.empty()) break;
     if (!send(sink, "log", {{"text", text}})) return false;
+    sent = true;
   }
   w.first = false;
   const auto now = std::chrono::steady_clock::now();
@@ -100,6 +105,7 @@ void addLiveUpdates(httplib::Server& s, WebApp& app) {
           res.set_header("X-Accel-Buffering", "no");
           res.set_chunked_content_provider(
               "text/event-stream", [&app, w](std::size_t, httplib::DataSink& sink) {
+                if (!sink.is_writable()) return false;  // the page has gone
                 if (!w->first) std::this_thread::sleep_for(kPoll);
                 try {
                   return sink.is_writable() && poll(app, *w, sink);

@@ -1,6 +1,7 @@
 #include "reach/web/run_folder.h"
 
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/run_status.h"
 #include "reach/agent/trainer.h"
+#include "reach/web/request_checks.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -105,21 +107,16 @@ fs::path RunsFolder::runPath(std::string_view name, bool must_exist) const {
     std::error_code ec;
     // A symlinked run folder may point anywhere: only real folders inside the root count.
     if (!fs::is_directory(fs::symlink_status(p, ec)))
-      throw NotFound("no run '" + std::string(name) + "' in " + root_.string());
+      throw NotFound("no run '" + std::string(name) + "' in " + root_.filename().string());
   }
   return p;
 }
 
 fs::path RunsFolder::runFile(std::string_view name, std::string_view relative) const {
   const fs::path dir = runPath(name);
-  const fs::path rel(relative);
-  if (relative.empty() || rel.is_absolute() ||
-      std::any_of(rel.begin(), rel.end(), [](const fs::path& c) { return c == ".."; })) {
-    throw BadRequest("file path '" + std::string(relative) +
-                     "' must be relative to the run folder, without '..'");
-  }
+  checkRunFilePath(relative);
   std::error_code ec;
-  const fs::path real = fs::weakly_canonical(dir / rel, ec);
+  const fs::path real = fs::weakly_canonical(dir / fs::path(relative), ec);
   if (ec || !inside(fs::weakly_canonical(dir), real)) {
     throw BadRequest("file path '" + std::string(relative) + "' leads outside the run folder");
   }
@@ -135,22 +132,65 @@ std::optional<pid_t> RunsFolder::runningPid(std::string_view name) const {
   return status->pid;
 }
 
+std::string RunsFolder::relativeToRoot(std::string message) const {
+  const std::string prefix = root_.string() + "/";
+  for (auto at = message.find(prefix); at != std::string::npos; at = message.find(prefix, at))
+    message.erase(at, prefix.size());
+  return message;
+}
+
+std::vector<RunsFolder::Stamp> RunsFolder::stampsOf(const fs::path& dir) {
+  std::vector<Stamp> out;
+  for (const fs::path& p : {fs::path(agent::runStatusPathOf(dir.string())),
+                            fs::path(agent::checkpointDirOf(dir.string())) / "MANIFEST.json",
+                            dir / "eval" / "eval.json"}) {
+    struct stat st {};
+    Stamp s;
+    if (::stat(p.c_str(), &st) == 0) {
+      s = {static_cast<std::uint64_t>(st.st_ino), static_cast<std::uint64_t>(st.st_size),
+           static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec};
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
 json RunsFolder::run(std::string_view name) const {
   const fs::path dir = runPath(name);
+  Cached fresh;
+  fresh.from = stampsOf(dir);
+  {
+    std::lock_guard lock(mu_);
+    const auto it = cache_.find(name);
+    // A trainer that died wrote nothing: its liveness is looked at again on every call.
+    if (it != cache_.end() && it->second.from == fresh.from &&
+        (!it->second.trainer || isTrainer(*it->second.trainer) == it->second.alive))
+      return it->second.run;
+  }
+  fresh.run = readRun(dir, name, fresh);
+  json r = fresh.run;
+  std::lock_guard lock(mu_);
+  cache_.insert_or_assign(std::string(name), std::move(fresh));
+  return r;
+}
+
+json RunsFolder::readRun(const fs::path& dir, std::string_view name, Cached& cached) const {
   json r = {{"name", std::string(name)}, {"progress", nullptr}, {"pid", nullptr}};
   std::optional<agent::RunStatus> status;
   bool alive = false;
   try {
     status = readStatus(dir, &alive);
   } catch (const std::exception& e) {
-    r["error"] = e.what();
+    r["error"] = relativeToRoot(e.what());
   }
   const bool has_eval = fs::exists(dir / "eval" / "eval.json");
+  // The manifest alone (peek): reading and checksumming the checkpoint's megabytes for every
+  // status took 16 ms; the trainer checks the files when it loads them.
   std::optional<agent::CheckpointFiles> checkpoint;
   try {
-    checkpoint = agent::CheckpointDir(agent::checkpointDirOf(dir.string())).latest();
+    checkpoint = agent::CheckpointDir(agent::checkpointDirOf(dir.string())).peek();
   } catch (const std::exception& e) {
-    r["error"] = std::string("checkpoint: ") + e.what();
+    r["error"] = "checkpoint: " + relativeToRoot(e.what());
   }
   std::string state = has_eval ? "finished" : checkpoint ? "interrupted" : "new";
   if (status) {
@@ -160,6 +200,8 @@ json RunsFolder::run(std::string_view name) const {
     r["progress"] = progressJson(*status);
     if (!status->error.empty()) r["error"] = status->error;
     if (active(*status)) {
+      cached.trainer = status->pid;
+      cached.alive = alive;
       if (alive) {
         r["pid"] = status->pid;
       } else {
@@ -186,6 +228,12 @@ json RunsFolder::list() const {
   std::sort(runs.begin(), runs.end(), std::greater<>());
   json out = json::array();
   for (const auto& [t, name] : runs) out.push_back(run(name));
+  // Runs that were deleted leave the cache.
+  std::lock_guard lock(mu_);
+  std::erase_if(cache_, [&](const auto& entry) {
+    return std::none_of(runs.begin(), runs.end(),
+                        [&](const auto& listed) { return listed.second == entry.first; });
+  });
   return {{"runs", out}};
 }
 
@@ -194,7 +242,7 @@ json RunsFolder::detail(std::string_view name) const {
   const fs::path dir = runPath(name);
   r["config_yaml"] = nullptr;
   try {
-    if (const auto files = agent::CheckpointDir(agent::checkpointDirOf(dir.string())).latest())
+    if (const auto files = agent::CheckpointDir(agent::checkpointDirOf(dir.string())).peek())
       r["config_yaml"] = readWhole(files->config);
   } catch (const std::exception&) {
   }

@@ -31,8 +31,8 @@ bool TrainerProcesses::running(const std::filesystem::path& run_dir) {
 bool TrainerProcesses::start(const std::filesystem::path& run_dir,
                              const std::vector<std::string>& args) {
   std::lock_guard lock(mu_);
-  auto& slot = procs_[run_dir.string()];
-  if (slot && slot->process->running()) return false;
+  const auto it = procs_.find(run_dir.string());
+  if (it != procs_.end() && it->second->process->running()) return false;
   std::filesystem::create_directories(run_dir);
   auto entry = std::make_unique<Entry>();
   entry->log = std::make_shared<std::ofstream>(run_dir / kWebLog, std::ios::app | std::ios::binary);
@@ -48,7 +48,9 @@ bool TrainerProcesses::start(const std::filesystem::path& run_dir,
     *log << std::endl;
   };
   entry->process = ChildProcess::start(reach_agent_, args, std::move(o));
-  slot = std::move(entry);
+  // Only a process that started gets a slot: an empty one (a start that threw) was
+  // dereferenced by the next request for the run.
+  procs_.insert_or_assign(run_dir.string(), std::move(entry));
   return true;
 }
 

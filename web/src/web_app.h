@@ -25,13 +25,24 @@ struct WebApp {
   AgentTrials trials;
 };
 
+inline constexpr const char* kBodyTooLarge = "the request body is larger than 1 MiB";
+
 void sendJson(httplib::Response& res, const nlohmann::json& body, int status = 200);
 void sendError(httplib::Response& res, int status, const std::string& message);
-// The request body as a JSON object; BadRequest says where it does not parse.
-nlohmann::json jsonBody(const httplib::Request& req);
+// As sendError, and the connection is closed after the answer: for a request whose body was
+// not read to its end (what follows it on the connection is not a request).
+void sendErrorAndClose(httplib::Response& res, int status, const std::string& message);
+// Whether the request says a body follows its headers.
+bool carriesBody(const httplib::Request& req);
 // Runs a route, answering any HttpError (and anything unexpected, as a 500) as JSON.
 httplib::Server::Handler guarded(
     std::function<void(const httplib::Request&, httplib::Response&)> f);
+// A route that takes a body (request_body.cc): it gets the body once it has been read, at most
+// kMaxBodyBytes of it (413 beyond, whatever the transfer or content encoding), and runs
+// guarded.
+using BodyHandler =
+    std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
+httplib::Server::HandlerWithContentReader withBody(BodyHandler f);
 
 void addApiRoutes(httplib::Server& server, WebApp& app);
 void addControlRoutes(httplib::Server& server, WebApp& app);

@@ -4,6 +4,8 @@
 
 #include "reach/common/rpc_security.h"
 #include "reach/nn/binary_io.h"
+#include "reach/web/request_checks.h"
+#include "reach/web/web_routes.h"
 #include "web_app.h"
 
 namespace fs = std::filesystem;
@@ -47,23 +49,51 @@ std::string cookieToken(const httplib::Request& req) {
   return {};
 }
 
-// With a token: a request carries it as a bearer header or cookie; /?token= sets the cookie.
-void requireToken(httplib::Server& s, std::string token) {
-  s.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
-    const std::string auth = req.get_header_value("Authorization");
-    if (auth.starts_with("Bearer ") && rpc::constantTimeEqual(auth.substr(7), token))
-      return httplib::Server::HandlerResponse::Unhandled;
-    if (rpc::constantTimeEqual(cookieToken(req), token))
-      return httplib::Server::HandlerResponse::Unhandled;
+bool hasToken(const httplib::Request& req, const std::string& token) {
+  const std::string auth = req.get_header_value("Authorization");
+  if (auth.starts_with("Bearer ") && rpc::constantTimeEqual(auth.substr(7), token)) return true;
+  return rpc::constantTimeEqual(cookieToken(req), token);
+}
+
+// httplib reads the body of a PUT, PATCH, DELETE or PRI request into memory, whatever its size,
+// before it finds that no route takes one: such requests are answered before that, unread.
+bool servedMethod(const std::string& method) {
+  return method == "GET" || method == "HEAD" || method == "POST" || method == "OPTIONS";
+}
+
+// An answer before routing: the body, if any, is left unread, so the connection closes.
+void refuse(const httplib::Request& req, httplib::Response& res, int status,
+            const std::string& message) {
+  if (carriesBody(req)) return sendErrorAndClose(res, status, message);
+  sendError(res, status, message);
+}
+
+// With a token, a request carries it as a bearer header or cookie (/?token= sets the cookie);
+// unserved methods and long paths are refused.
+httplib::Server::HandlerResponse preRouting(const std::string& token, const httplib::Request& req,
+                                            httplib::Response& res) {
+  using R = httplib::Server::HandlerResponse;
+  if (!token.empty() && !hasToken(req, token)) {
     if (req.path == "/" && req.has_param("token") &&
         rpc::constantTimeEqual(req.get_param_value("token"), token)) {
       res.set_header("Set-Cookie", "reach_token=" + token + "; HttpOnly; SameSite=Strict; Path=/");
       res.set_redirect("/");
-      return httplib::Server::HandlerResponse::Handled;
+      return R::Handled;
     }
-    sendError(res, 401, "a token is required: open /?token=<token> or send Authorization: Bearer");
-    return httplib::Server::HandlerResponse::Handled;
-  });
+    refuse(req, res, 401,
+           "a token is required: open /?token=<token> or send Authorization: Bearer");
+    return R::Handled;
+  }
+  if (!servedMethod(req.method)) {
+    refuse(req, res, 404, "no such page: " + req.path);
+    return R::Handled;
+  }
+  if (req.path.size() > kMaxPathBytes) {
+    refuse(req, res, 414,
+           "the path is longer than " + std::to_string(kMaxPathBytes) + " bytes (after decoding)");
+    return R::Handled;
+  }
+  return R::Unhandled;
 }
 
 void mountFiles(httplib::Server& s, const fs::path& root) {
@@ -97,6 +127,23 @@ std::unique_ptr<httplib::Server> makeServer(const WebOptions& o) {
   return s;
 }
 
+// Routes are matched in the order they were added: this one, last, takes every other POST
+// before httplib would read its body into memory (and reads it as the routes do).
+void addUnknownPost(httplib::Server& s) {
+  s.Post(".*", withBody([](const httplib::Request& req, const std::string&, httplib::Response&) {
+           throw NotFound("no such page: " + req.path);
+         }));
+}
+
+void addErrorAnswers(httplib::Server& s) {
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty() || res.has_header("Content-Type")) return;  // a route's own answer
+    if (res.status == 404) return sendError(res, 404, "no such page: " + req.path);
+    if (res.status == 413) return sendError(res, 413, kBodyTooLarge);
+    sendError(res, res.status, "HTTP " + std::to_string(res.status) + " for " + req.path);
+  });
+}
+
 }  // namespace
 
 WebApp::WebApp(const WebOptions& o)
@@ -107,8 +154,25 @@ WebApp::WebApp(const WebOptions& o)
       processes(o.reach_agent, o.server),
       trials(runs, sim, o.server, o.server_security) {}
 
+WebRoutes::WebRoutes(const WebOptions& options) : app_(std::make_unique<WebApp>(options)) {}
+
+WebRoutes::~WebRoutes() = default;
+
+void WebRoutes::install(httplib::Server& s, const std::string& token) {
+  s.set_payload_max_length(kMaxBodyBytes);  // a Content-Length over it is not even read
+  s.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
+    return preRouting(token, req, res);
+  });
+  mountFiles(s, app_->source_root);
+  addApiRoutes(s, *app_);
+  addControlRoutes(s, *app_);
+  addLiveUpdates(s, *app_);
+  addUnknownPost(s);
+  addErrorAnswers(s);
+}
+
 struct WebServer::Impl {
-  std::unique_ptr<WebApp> app;
+  std::unique_ptr<WebRoutes> routes;
   std::unique_ptr<httplib::Server> http;
   std::thread thread;
   std::string host;
@@ -124,7 +188,7 @@ std::unique_ptr<WebServer> WebServer::start(const WebOptions& o) {
   checkSecurity(o, token, rpc::isLoopbackHost(hp.host));
   fs::create_directories(o.runs_dir);
   auto impl = std::make_unique<Impl>();
-  impl->app = std::make_unique<WebApp>(o);
+  impl->routes = std::make_unique<WebRoutes>(o);
   impl->http = makeServer(o);
   impl->tls = !o.tls_cert_file.empty();
   httplib::Server& s = *impl->http;
@@ -132,18 +196,7 @@ std::unique_ptr<WebServer> WebServer::start(const WebOptions& o) {
   s.new_task_queue = [threads] {
     return new httplib::ThreadPool(static_cast<std::size_t>(threads));
   };
-  s.set_payload_max_length(1 << 20);
-  if (!token.empty()) requireToken(s, token);
-  mountFiles(s, impl->app->source_root);
-  addApiRoutes(s, *impl->app);
-  addControlRoutes(s, *impl->app);
-  addLiveUpdates(s, *impl->app);
-  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (!res.body.empty()) return;  // a route's own answer
-    if (res.status == 404) return sendError(res, 404, "no such page: " + req.path);
-    if (res.status == 413) return sendError(res, 413, "the request body is larger than 1 MiB");
-    sendError(res, res.status, "HTTP " + std::to_string(res.status) + " for " + req.path);
-  });
+  impl->routes->install(s, token);
   // The socket wants "::1", not "[::1]".
   const bool bracketed = hp.host.size() > 2 && hp.host.front() == '[' && hp.host.back() == ']';
   impl->host = bracketed ? hp.host.substr(1, hp.host.size() - 2) : hp.host;
@@ -180,13 +233,6 @@ void sendJson(httplib::Response& res, const json& body, int status) {
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
   sendJson(res, {{"error", message}}, status);
-}
-
-json jsonBody(const httplib::Request& req) {
-  json body = json::parse(req.body, nullptr, false);
-  if (body.is_discarded()) throw BadRequest("the body is not valid JSON");
-  if (!body.is_object()) throw BadRequest("the body must be a JSON object");
-  return body;
 }
 
 httplib::Server::Handler guarded(

@@ -6,7 +6,9 @@
 #include <sys/types.h>
 
 #include <filesystem>
-#include <nlohmann/json_fwd.hpp>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +35,8 @@ class RunsFolder {
 
   // Every run, newest first: the Run objects of web/API.md.
   nlohmann::json list() const;
+  // A run's Run object. Each viewer of a run asks for it whenever the trainer reports (10/s),
+  // so it is kept until one of the files it comes from changes (or its trainer ends).
   nlohmann::json run(std::string_view name) const;
   // run() plus config, metrics, evaluation and log tail.
   nlohmann::json detail(std::string_view name) const;
@@ -40,7 +44,27 @@ class RunsFolder {
   std::optional<pid_t> runningPid(std::string_view name) const;
 
  private:
+  // A file as it was when a Run object was read from it (all zero: missing). The trainer
+  // replaces its files by renaming, so a new version has a new inode.
+  struct Stamp {
+    std::uint64_t inode = 0, size = 0;
+    std::int64_t mtime_ns = 0;
+    bool operator==(const Stamp&) const = default;
+  };
+  struct Cached {
+    std::vector<Stamp> from;  // status.json, the checkpoint's manifest, eval/eval.json
+    nlohmann::json run;
+    std::optional<pid_t> trainer;  // the pid of a running or evaluating status
+    bool alive = false;            // whether that trainer lived
+  };
+  static std::vector<Stamp> stampsOf(const std::filesystem::path& dir);
+  // A message with the runs folder's absolute path taken out of the paths it names.
+  std::string relativeToRoot(std::string message) const;
+  nlohmann::json readRun(const std::filesystem::path& dir, std::string_view name,
+                         Cached& cached) const;
   std::filesystem::path root_;
+  mutable std::mutex mu_;
+  mutable std::map<std::string, Cached, std::less<>> cache_;
 };
 
 // metrics.csv rows from byte offset `from` on as JSON objects; `from` moves to the end of the
