@@ -298,5 +298,38 @@ TEST_F(BadInputTest, UnknownSessionsAreNotFoundInEveryRpc) {
   }
 }
 
+// An id of 100 kB is malformed, not unknown, and the reply does not carry it back.
+TEST_F(BadInputTest, OversizedSessionIdsAreInvalidAndNotEchoed) {
+  const std::string huge(100000, 'f');
+  const auto expectInvalid = [](const grpc::Status& st, const std::string& rpc) {
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << rpc;
+    EXPECT_NE(st.error_message().find("session_id has 100000 bytes"), std::string::npos)
+        << rpc << ": " << st.error_message().substr(0, 200);
+    EXPECT_LT(st.error_message().size(), 200u) << rpc;
+  };
+  {
+    v1::ObserveRequest r;
+    r.set_session_id(huge);
+    v1::ObserveResponse resp;
+    expectInvalid(client().stub().Observe(Client::context().get(), r, &resp), "Observe");
+  }
+  {
+    v1::CloseSessionRequest r;
+    r.set_session_id(huge);
+    v1::CloseSessionResponse resp;
+    expectInvalid(client().stub().CloseSession(Client::context().get(), r, &resp), "Close");
+  }
+  {
+    v1::BatchStepRequest r;
+    auto* item = r.add_items();
+    item->set_session_id(huge);
+    item->set_reset(true);
+    v1::BatchStepResponse resp;
+    const grpc::Status st = client().stub().BatchStep(Client::context().get(), r, &resp);
+    expectInvalid(st, "BatchStep");
+    EXPECT_NE(st.error_message().find("items[0].session_id"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace reach::testing

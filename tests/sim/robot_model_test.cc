@@ -170,6 +170,29 @@ TEST(RobotModelErrors, MeshGeometry) {
                    "mesh");
 }
 
+// urdfdom refuses NaN, inf and overflow in the text but takes any finite number: negative
+// masses, limits of 1e300 rad and origins whose sum overflows are Reach's to refuse.
+TEST(RobotModelErrors, ValuesOutOfRangeAreRefusedNamingTheElement) {
+  const std::string xml = readFile(testArmPath());
+  expectParseError(replaced(xml, "<mass value=\"0.5\"/>", "<mass value=\"-0.5\"/>"),
+                   "link 'bracket': negative mass or principal moment of inertia");
+  expectParseError(replaced(xml, "iyy=\"0.01\"", "iyy=\"-0.01\""), "link 'link1': negative");
+  expectParseError(
+      replaced(xml, "lower=\"-1.0\" upper=\"1.2\"", "lower=\"-1e300\" upper=\"1e300\""),
+      "joint 'j1': limits beyond +-1e4 rad");
+  expectParseError(
+      replaced(xml, "<limit lower=\"-1.0\"", "<dynamics damping=\"-3\"/><limit lower=\"-1.0\""),
+      "joint 'j1': negative damping or friction");
+  expectParseError(replaced(xml, "<axis xyz=\"0 0 2\"/>", "<axis xyz=\"1e308 1e308 0\"/>"),
+                   "joint 'j1' has an axis too long to normalise");
+  // Each finite, their sum (the bracket merged into link1) is not.
+  expectParseError(replaced(replaced(xml, "<origin xyz=\"0.1 0 0.05\" rpy=\"0.2 0 0\"/>",
+                                     "<origin xyz=\"1.7e308 0 0.05\" rpy=\"0.2 0 0\"/>"),
+                            "<origin xyz=\"0 0 0.1\"/>\n      <geometry><sphere",
+                            "<origin xyz=\"1.7e308 0 0.1\"/>\n      <geometry><sphere"),
+                   "overflows");
+}
+
 TEST(RobotModelErrors, MissingFileNamesThePath) {
   try {
     loadRobotModel("/nonexistent/robot.urdf");

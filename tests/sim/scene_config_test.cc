@@ -92,6 +92,14 @@ TEST(SceneConfig, ServoKeysAreReadAndChecked) {
               "physics.servo_feed_forward");
 }
 
+// A session may ask for max_rate_hz over max_timeout_s in one Execute: 1e9 Hz over 30 s was
+// 3e10 physics steps, past what the step counter (an int) holds.
+TEST(SceneConfig, SessionLimitsAreBounded) {
+  expectError("max_rate_hz: 2000", "max_rate_hz: 1e9", "physics.limits.max_rate_hz");
+  expectError("max_timeout_s: 30", "max_timeout_s: 1e6", "physics.limits.max_timeout_s");
+  expectError("min_rate_hz: 60", "min_rate_hz: 0.001", "physics.limits.min_rate_hz");
+}
+
 TEST(SceneConfig, MissingAndMalformedFiles) {
   EXPECT_THROW(loadSceneConfig("/nonexistent/scene.yaml"), std::runtime_error);
   expectError("robot:", "robot: [", "<file>");

@@ -63,10 +63,19 @@ struct MassProps {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about com, in the link frame
 };
 
-MassProps massOf(const urdf::Link& link) {
+// Joint limits beyond this many radians are no limits, and their span would overflow the
+// action space's scaling once both ends grow towards DBL_MAX.
+constexpr double kMaxJointLimit = 1e4;
+
+MassProps massOf(const std::string& source, const urdf::Link& link) {
   MassProps m;
   if (!link.inertial) return m;
   const auto& in = *link.inertial;
+  // urdfdom refuses NaN and overflow but takes any finite number: a negative mass or moment
+  // would be merged into its neighbours' and make Bullet's bodies accelerate the wrong way.
+  if (!(in.mass >= 0.0) || !(in.ixx >= 0.0 && in.iyy >= 0.0 && in.izz >= 0.0)) {
+    fail(source, "link '" + link.name + "': negative mass or principal moment of inertia");
+  }
   const Eigen::Isometry3d frame = toIsometry(in.origin);
   Eigen::Matrix3d i;
   i << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -130,7 +139,7 @@ struct Builder {
                                    urdf::JointConstSharedPtr moving) {
     LinkDesc& desc = model.links.back();
     addShapes(desc, link, owner_from_link);
-    current_mass = combine(current_mass, transformed(massOf(link), owner_from_link));
+    current_mass = combine(current_mass, transformed(massOf(source, link), owner_from_link));
     if (link.name == tool_frame) {
       if (model.links.size() == 1)
         fail(source, "tool frame '" + tool_frame + "' is on the fixed base");
@@ -180,6 +189,9 @@ struct Builder {
     d.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
     if (!(d.axis.norm() > 1e-9)) fail(source, "joint '" + j.name + "' has a zero axis");
     d.axis.normalize();
+    // An axis of huge components has an infinite norm and normalises to zero.
+    if (!(std::abs(d.axis.norm() - 1.0) < 1e-9))
+      fail(source, "joint '" + j.name + "' has an axis too long to normalise");
     if (j.type == urdf::Joint::CONTINUOUS || !j.limits) {
       d.lower = -std::numbers::pi;
       d.upper = std::numbers::pi;
@@ -196,6 +208,11 @@ struct Builder {
       d.friction = j.dynamics->friction;
     }
     if (!(d.lower < d.upper)) fail(source, "joint '" + j.name + "': lower limit not below upper");
+    if (!(std::abs(d.lower) <= kMaxJointLimit && std::abs(d.upper) <= kMaxJointLimit)) {
+      fail(source, "joint '" + j.name + "': limits beyond +-1e4 rad");
+    }
+    if (!(d.damping >= 0.0 && d.friction >= 0.0))
+      fail(source, "joint '" + j.name + "': negative damping or friction");
     if (!(d.effort > 0.0)) fail(source, "joint '" + j.name + "': effort limit must be positive");
     if (!(d.velocity > 0.0))
       fail(source, "joint '" + j.name + "': velocity limit must be positive");
@@ -227,6 +244,25 @@ struct Builder {
     if (!tool_found)
       fail(source, "tool frame '" + tool_frame +
                        "' not found (it must be a link fixed to the last moving link)");
+    checkFinite();
+  }
+
+  // Each value was finite as read, but merging links and composing origins multiplies and
+  // adds them: 1e308 twice is infinity, which Bullet turns into NaN poses.
+  void checkFinite() const {
+    const auto finite = [](const Eigen::Isometry3d& t) { return t.matrix().allFinite(); };
+    for (const LinkDesc& l : model.links) {
+      bool ok = std::isfinite(l.mass) && l.inertia.allFinite() && finite(l.inertial_origin);
+      for (const auto* shapes : {&l.collisions, &l.visuals})
+        for (const Shape& sh : *shapes) ok = ok && finite(sh.origin);
+      if (!ok) fail(source, "link '" + l.name + "': a mass, inertia or origin overflows");
+    }
+    for (const JointDesc& j : model.joints) {
+      if (!finite(j.origin) || !j.axis.allFinite() || !std::isfinite(j.effort) ||
+          !std::isfinite(j.velocity) || !std::isfinite(j.damping) || !std::isfinite(j.friction))
+        fail(source, "joint '" + j.name + "': an origin, axis or limit overflows");
+    }
+    if (!finite(model.tool_offset)) fail(source, "the tool frame's offset overflows");
   }
 };
 

@@ -13,6 +13,9 @@
 namespace reach::sim {
 namespace {
 
+// Bounds of physics.limits: 10^5 Hz over 3600 s is 3.6e8 steps, well within an int.
+constexpr double kMinRateHz = 1.0, kMaxRateHz = 1e5, kMaxTimeoutS = 3600.0;
+
 // Reads one YAML file; every error names the file and the dotted key.
 class Reader {
  public:
@@ -198,6 +201,11 @@ void readPhysics(const Reader& r, const YAML::Node& n, PhysicsConfig& p) {
     if (!(p.min_rate_hz <= p.max_rate_hz))
       r.fail("physics.limits", "min_rate_hz must not exceed max_rate_hz");
   }
+  // A session may ask for max_rate_hz over max_timeout_s in one Execute: the physics steps
+  // of one call must stay countable in an int (and runnable in a call's lifetime).
+  if (p.min_rate_hz < kMinRateHz) r.fail("physics.limits.min_rate_hz", "must be >= 1 Hz");
+  if (p.max_rate_hz > kMaxRateHz) r.fail("physics.limits.max_rate_hz", "must be <= 100000 Hz");
+  if (p.max_timeout_s > kMaxTimeoutS) r.fail("physics.limits.max_timeout_s", "must be <= 3600 s");
   p.rate_hz = r.positive(n["rate_hz"], "physics.rate_hz", p.rate_hz);
   if (p.rate_hz < p.min_rate_hz || p.rate_hz > p.max_rate_hz)
     r.fail("physics.rate_hz", "must lie within physics.limits [min_rate_hz, max_rate_hz]");

@@ -10,6 +10,7 @@
 namespace reach::service {
 namespace {
 
+constexpr std::size_t kMaxSessionIdBytes = 64;
 constexpr double kMaxAspect = 8.0;
 constexpr double kMinFov = 0.01;
 constexpr double kMaxFov = 3.0;  // < pi: a pinhole cannot see half the sphere
@@ -187,6 +188,12 @@ grpc::Status validateSessionId(const std::string& id, std::string_view field) {
   if (id.empty()) {
     return invalidArgument(join(field, "session_id") +
                            " is empty; pass the id that CreateSession returned");
+  }
+  // Ids are 32 hex characters. A longer one is no id, and is not echoed back: a 4 MB
+  // request could otherwise make a 4 MB status message, past what a client accepts.
+  if (id.size() > kMaxSessionIdBytes) {
+    return invalidArgument(join(field, "session_id") + " has " + std::to_string(id.size()) +
+                           " bytes; the ids CreateSession returns have 32 characters");
   }
   return grpc::Status::OK;
 }
