@@ -106,6 +106,24 @@ TEST(LoadedReplay, SlotsOutsideTheirEpisodeAreRefused) {
   expectRefused(with(5, 5, 1), "slot 5 of 4 filled");
 }
 
+// An agent may go on after a load it caught (the fuzz target does): what it samples must not
+// be the positions that were refused.
+TEST(LoadedReplay, AFailedLoadLeavesAnEmptyRing) {
+  std::string bad = savedReplay();
+  patch(bad, kValid, 1);
+  patch(bad, slotAt(bad, 0), std::int32_t{0});
+  ReplayBuffer rb(kDims, kCapacity);
+  rb.addEpisode(episode(3));
+  nn::BinaryReader r(bad);
+  EXPECT_THROW(rb.load(r), std::runtime_error);
+  EXPECT_EQ(rb.size(), 0);
+  EXPECT_EQ(rb.validCount(), 0);
+  for (int i = 0; i < kCapacity; ++i) EXPECT_EQ(rb.episodeLength(i), 0);
+  rb.addEpisode(episode(2));
+  Rng rng(1);
+  EXPECT_LT(rb.sampleIndex(rng), 2);
+}
+
 TEST(LoadedReplay, FlagsAndRewardsMustBeWhatEpisodesStore) {
   expectRefused(loadReplay(savedReplay([](ReplayBuffer& rb) { rb.terminated(1) = 0.5f; })),
                 "neither 0 nor 1");

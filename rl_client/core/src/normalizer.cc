@@ -54,16 +54,18 @@ void Normalizer::save(nn::BinaryWriter& w) const {
 void Normalizer::load(nn::BinaryReader& r) {
   r.expectTag("normalizer");
   if (r.pod<std::int32_t>() != dim()) throw std::runtime_error("checkpoint: normaliser size");
-  count_ = r.pod<double>();
-  clip_ = r.pod<double>();
-  eps_ = r.pod<double>();
+  const double count = r.pod<double>(), clip = r.pod<double>(), eps = r.pod<double>();
   // NaN fails every comparison below, so each test is written to pass only for good values.
-  if (!(count_ >= 0 && std::isfinite(count_))) r.fail("count " + std::to_string(count_));
-  if (!(clip_ > 0 && std::isfinite(clip_))) r.fail("clip " + std::to_string(clip_));
-  if (!(eps_ > 0 && std::isfinite(eps_))) r.fail("epsilon " + std::to_string(eps_));
-  r.vector(mean_);
-  r.vector(m2_);
-  if ((m2_.array() < 0).any()) r.fail("a sum of squared deviations is negative");
+  if (!(count >= 0 && std::isfinite(count))) r.fail("count " + std::to_string(count));
+  if (!(clip > 0 && std::isfinite(clip))) r.fail("clip " + std::to_string(clip));
+  if (!(eps > 0 && std::isfinite(eps))) r.fail("epsilon " + std::to_string(eps));
+  Vec<double> mean(mean_.size()), m2(m2_.size());
+  r.vector(mean);
+  r.vector(m2);
+  if ((m2.array() < 0).any()) r.fail("a sum of squared deviations is negative");
+  count_ = count, clip_ = clip, eps_ = eps;
+  mean_ = std::move(mean);
+  m2_ = std::move(m2);
   refreshCache();
 }
 

@@ -135,6 +135,20 @@ void ReplayBuffer::save(nn::BinaryWriter& w) const {
 }
 
 void ReplayBuffer::load(nn::BinaryReader& r) {
+  try {
+    read(r);
+    checkLoaded(r);
+  } catch (...) {
+    // Never half-loaded: an agent that goes on after a failed load samples an empty ring.
+    pos_ = size_ = valid_count_ = 0;
+    episodes_added_ = 0;
+    std::fill(ep_start_.begin(), ep_start_.end(), 0);
+    std::fill(ep_len_.begin(), ep_len_.end(), 0);
+    throw;
+  }
+}
+
+void ReplayBuffer::read(nn::BinaryReader& r) {
   r.expectTag("replay");
   if (r.pod<int>() != capacity_) throw std::runtime_error("checkpoint: replay capacity differs");
   pos_ = r.pod<int>();
@@ -153,7 +167,6 @@ void ReplayBuffer::load(nn::BinaryReader& r) {
     }
     r.raw(pixels.data(), pixels.size());
   }
-  checkLoaded(r);
 }
 
 // The ring's positions index the slots and HER walks episodes through them, so each must

@@ -74,15 +74,15 @@ class Adam {
   }
   void load(BinaryReader& r) {
     r.expectTag("adam");
-    t_ = r.pod<std::int64_t>();
+    const auto t = r.pod<std::int64_t>();
     // Bounded so that the next ++t_ cannot overflow.
-    if (t_ < 0 || t_ > (std::int64_t{1} << 62)) {
-      r.fail("step count " + std::to_string(t_) + " out of range");
-    }
+    if (t < 0 || t > (std::int64_t{1} << 62))
+      r.fail("step count " + std::to_string(t) + " out of range");
     r.vector(m_);
     r.vector(v_);
     // v is a mean of squares: a negative one makes its square root NaN.
     if ((v_.array() < T(0)).any()) r.fail("a second moment is negative");
+    t_ = t;
   }
 
  private:

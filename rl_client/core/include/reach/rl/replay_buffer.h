@@ -78,6 +78,7 @@ class ReplayBuffer {
 
  private:
   void invalidateEpisodeAt(int i);
+  void read(nn::BinaryReader& r);
   void checkLoaded(const nn::BinaryReader& r) const;
   TransitionDims dims_;
   int capacity_;
