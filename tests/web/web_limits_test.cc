@@ -28,8 +28,16 @@ using Clock = std::chrono::steady_clock;
 namespace reach::web::test {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr double kSlowdown = 4.0;  // the CPU bounds under sanitizers
+// The CPU bounds are for an optimised build; a sanitized or unoptimised reach-web gets more.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || !defined(__OPTIMIZE__)
+#define REACH_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define REACH_SANITIZED 1
+#endif
+#endif
+#ifdef REACH_SANITIZED
+constexpr double kSlowdown = 4.0;
 #else
 constexpr double kSlowdown = 1.0;
 #endif

@@ -1,7 +1,13 @@
 // GET /api/runs/<name>/events: Server-Sent Events with a run's progress, new metrics rows and
-// log output. Each connection polls the run's files (a stat every kPoll; a read only when one
-// changed), so a report reaches the page within about kPoll of the trainer writing it.
+// log output. One watcher per run, shared by all its viewers, looks at the run's files (a stat
+// every kPoll) and wakes the viewers when one changed; each viewer then reads what is new for
+// it. A report reaches the page within about kPoll of the trainer writing it. (Each viewer
+// polling by itself woke 20 times a second: with 20 viewers that cost the trainer a sixth of
+// its speed on two cores.)
 #include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "reach/agent/run_status.h"
@@ -15,6 +21,8 @@ namespace {
 
 constexpr auto kPoll = std::chrono::milliseconds(50);
 constexpr auto kPing = std::chrono::seconds(15);
+// A viewer with nothing new looks this often whether its page is still there.
+constexpr auto kGoneCheck = std::chrono::seconds(1);
 
 struct Watch {
   std::string run;
@@ -23,6 +31,7 @@ struct Watch {
   std::uintmax_t metrics_at = 0, log_at = 0;
   std::string state;
   bool first = true;
+  std::uint64_t seen = 0;  // the watcher's version this viewer has read up to
   std::chrono::steady_clock::time_point last_sent = std::chrono::steady_clock::now();
 };
 
@@ -41,6 +50,75 @@ std::uintmax_t size(const fs::path& p) {
   std::error_code ec;
   const auto n = fs::file_size(p, ec);
   return ec ? 0 : n;
+}
+
+// The files a viewer reads, as a watcher sees them.
+struct Fingerprint {
+  fs::file_time_type status_time{}, eval_time{};
+  std::uintmax_t metrics_size = 0, log_size = 0;
+  bool operator==(const Fingerprint&) const = default;
+};
+
+Fingerprint fingerprintOf(const fs::path& dir) {
+  return {mtime(agent::runStatusPathOf(dir.string())), mtime(dir / "eval" / "eval.json"),
+          size(dir / "metrics.csv"), size(dir / kWebLog)};
+}
+
+// Looks at one run's files every kPoll while it has viewers; a change bumps the version.
+class RunWatcher {
+ public:
+  explicit RunWatcher(fs::path dir) : dir_(std::move(dir)), thread_([this] { loop(); }) {}
+  ~RunWatcher() {
+    {
+      std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  std::uint64_t version() {
+    std::lock_guard lock(mu_);
+    return version_;
+  }
+  // Until the version is past `seen` (then `seen` becomes it) or `timeout` passed.
+  void waitForChange(std::uint64_t& seen, std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mu_);
+    cv_.wait_for(lock, timeout, [&] { return version_ != seen || stop_; });
+    seen = version_;
+  }
+
+ private:
+  void loop() {
+    Fingerprint last = fingerprintOf(dir_);
+    std::unique_lock lock(mu_);
+    while (!cv_.wait_for(lock, kPoll, [this] { return stop_; })) {
+      lock.unlock();
+      const Fingerprint now = fingerprintOf(dir_);
+      lock.lock();
+      if (now == last) continue;
+      last = now;
+      ++version_;
+      cv_.notify_all();
+    }
+  }
+  fs::path dir_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::uint64_t version_ = 0;
+  bool stop_ = false;
+  std::thread thread_;  // last: it starts once the rest is there
+};
+
+// The watcher of a run folder, shared while viewers hold it; the last viewer to go ends it.
+std::shared_ptr<RunWatcher> watcherOf(const fs::path& dir) {
+  static std::mutex mu;
+  static std::map<std::string, std::weak_ptr<RunWatcher>> watchers;
+  std::lock_guard lock(mu);
+  std::erase_if(watchers, [](const auto& e) { return e.second.expired(); });
+  auto& slot = watchers[dir.string()];
+  auto w = slot.lock();
+  if (!w) slot = w = std::make_shared<RunWatcher>(dir);
+  return w;
 }
 
 // What changed since the last call, as events; false once the page has gone.
@@ -101,12 +179,14 @@ void addLiveUpdates(httplib::Server& s, WebApp& app) {
           auto w = std::make_shared<Watch>();
           w->run = req.matches[1].str();
           w->dir = app.runs.runPath(w->run);
+          auto watcher = watcherOf(w->dir);
+          w->seen = watcher->version();  // before the first poll: nothing is missed
           res.set_header("Cache-Control", "no-cache");
           res.set_header("X-Accel-Buffering", "no");
           res.set_chunked_content_provider(
-              "text/event-stream", [&app, w](std::size_t, httplib::DataSink& sink) {
+              "text/event-stream", [&app, w, watcher](std::size_t, httplib::DataSink& sink) {
                 if (!sink.is_writable()) return false;  // the page has gone
-                if (!w->first) std::this_thread::sleep_for(kPoll);
+                if (!w->first) watcher->waitForChange(w->seen, kGoneCheck);
                 try {
                   return sink.is_writable() && poll(app, *w, sink);
                 } catch (const std::exception&) {
