@@ -223,6 +223,8 @@ void SpatialSoftArgmax<T>::load(BinaryReader& r) {
       throw std::runtime_error("checkpoint: soft-argmax shape differs");
   }
   r.vector(log_beta);
+  // beta = exp(log beta) must be a finite float (e^88.7 is the largest).
+  if ((log_beta.array() > T(80)).any()) r.fail("a log inverse temperature above 80");
 }
 
 template <typename T>

@@ -11,6 +11,7 @@
 
 #include "reach/nn/adam.h"
 #include "reach/nn/mlp.h"
+#include "reach/nn/spatial_softargmax.h"
 #include "temp_path.h"
 
 namespace reach::nn {
@@ -68,6 +69,25 @@ TEST(FileValues, AdamStepAndMomentsAreRangeChecked) {
                 "out of range");
   expectRefused(load(adamBytes(5, 0.1, -0.2)), "second moment is negative");
   expectRefused(load(adamBytes(5, std::numeric_limits<double>::quiet_NaN(), 0.2)), "non-finite");
+}
+
+// beta = exp(log beta): above e^88.7 a float is infinite and the soft-argmax NaN.
+TEST(FileValues, SoftArgmaxTemperatureMustGiveAFiniteBeta) {
+  SoftArgmaxOptions learnt;
+  learnt.learn_temperature = true;
+  SpatialSoftArgmax<float> a(2, 3, 3, 1, learnt);
+  a.log_beta(1) = 81.0f;
+  BinaryWriter w;
+  a.save(w);
+  SpatialSoftArgmax<float> b(2, 3, 3, 1, learnt);
+  BinaryReader r(w.bytes());
+  expectRefused([&] { b.load(r); },
+                "section 'spatial_softargmax': a log inverse temperature above 80");
+  a.log_beta(1) = 80.0f;
+  BinaryWriter ok;
+  a.save(ok);
+  BinaryReader r2(ok.bytes());
+  EXPECT_NO_THROW(b.load(r2));
 }
 
 TEST(FileValues, LoadBytesRefusesAFolder) {

@@ -4,6 +4,7 @@
 // The files here carry valid checksums, so only the range checks stand between them and use.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -13,6 +14,7 @@
 #include "reach/common/checksum.h"
 #include "reach/rl/her.h"
 #include "reach/rl/normalizer.h"
+#include "reach/rl/sac.h"
 #include "reach/rl/td3.h"
 #include "temp_path.h"
 
@@ -222,6 +224,33 @@ TEST(LoadedAgent, CountersRandomStatesAndRewardAreRangeChecked) {
   expectRefused(
       lie([](std::string& b) { patch(b, kThreshold, std::numeric_limits<double>::quiet_NaN()); }),
       "reward threshold nan");
+  std::filesystem::remove(path);
+}
+
+// alpha = exp(log alpha) is a float: above e^88.7 it is infinite and every actor loss NaN.
+TEST(LoadedAgent, SacLogAlphaMustGiveAFiniteAlpha) {
+  const std::string path = nn::test::tempPath("sac_alpha.bin");
+  OffPolicyConfig c = smallAgent();
+  c.initial_alpha = 0.05;
+  Sac agent(c);
+  agent.save(path);
+  // From the end: the checksum (8), the replay flag (1), no seeds (4), the vector steps (8),
+  // alpha's optimiser (tag 8, step 8, two 1x1 float vectors of 24), then log alpha.
+  const std::size_t from_end = 8 + 1 + 4 + 8 + 64 + sizeof(Real);
+  {
+    const std::string bytes = nn::loadBytes(path);
+    Real stored = 0;
+    std::memcpy(&stored, bytes.data() + bytes.size() - from_end, sizeof stored);
+    ASSERT_EQ(stored, static_cast<Real>(std::log(0.05)));
+  }
+  const auto with = [&](Real log_alpha) {
+    agent.save(path);
+    rewrite(path, [&](std::string& b) { patch(b, b.size() + 8 - from_end, log_alpha); });
+    return [&] { agent.load(path); };
+  };
+  EXPECT_NO_THROW(with(Real(-60))());  // a tiny fixed alpha is fine
+  expectRefused(with(Real(89)), "sac: log alpha 89");
+  expectRefused(with(std::numeric_limits<Real>::infinity()), "log alpha inf");
   std::filesystem::remove(path);
 }
 

@@ -99,6 +99,8 @@ TEST(ServerLifecycleTest, RefusesBadOptions) {
   EXPECT_NE(ServerProcess::runToExit({"--physics-rate", "1"}), 0);
   EXPECT_NE(ServerProcess::runToExit({"--scene", "/nonexistent/scene.yaml"}), 0);
   EXPECT_NE(ServerProcess::runToExit({"--no-such-option"}), 0);
+  // Refused at start (exit status 2), not served with a timeout whose milliseconds overflow.
+  EXPECT_EQ(ServerProcess::runToExit({"--listen", "127.0.0.1:0", "--idle-timeout", "1e300"}), 2);
 }
 
 TEST(ServerLifecycleTest, YamlConfigFileSetsOptionsAndCommandLineWins) {

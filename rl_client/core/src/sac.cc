@@ -239,8 +239,10 @@ void Sac::loadModel(nn::BinaryReader& r) {
   actor_opt_.load(r);
   critics_.load(r);
   log_alpha_ = r.pod<Real>();
-  if (!std::isfinite(log_alpha_)) {
-    throw std::runtime_error("checkpoint: sac: log alpha " + std::to_string(log_alpha_));
+  // alpha = exp(log alpha) must be a finite float (e^88.7 is the largest).
+  if (!(std::isfinite(log_alpha_) && log_alpha_ <= 80)) {
+    throw std::runtime_error("checkpoint: sac: log alpha " + std::to_string(log_alpha_) +
+                             " (at most 80)");
   }
   alpha_opt_.load(r);
   if (encoder_) {

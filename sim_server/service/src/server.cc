@@ -47,8 +47,9 @@ std::shared_ptr<const sim::SceneConfig> loadScene(const ServerOptions& o) {
 ServiceConfig serviceConfig(const ServerOptions& o) {
   if (o.max_sessions == 0) throw std::runtime_error("--max-sessions must be at least 1");
   if (o.threads < 0) throw std::runtime_error("--threads must be 0 (all cores) or more");
-  if (!std::isfinite(o.idle_timeout_s) || o.idle_timeout_s < 0.0) {
-    throw std::runtime_error("--idle-timeout must be a finite number of seconds >= 0");
+  // The bound keeps the timeout's milliseconds within a long long (1e300 s was undefined).
+  if (!std::isfinite(o.idle_timeout_s) || o.idle_timeout_s < 0.0 || o.idle_timeout_s > 1e9) {
+    throw std::runtime_error("--idle-timeout must be a number of seconds in [0, 1e9]");
   }
   ServiceConfig c;
   c.max_sessions = o.max_sessions;
