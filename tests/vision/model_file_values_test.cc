@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "reach/common/checksum.h"
 #include "reach/common/png.h"
 #include "reach/nn/archive_file.h"
 #include "reach/vision/cnn_extractor.h"
@@ -100,6 +101,43 @@ TEST(VisionModelFiles, AutoencoderSizesThatWouldAllocateTooMuchAreRefused) {
   negative.channels2 = -4;
   expectRefused([&] { loadAutoencoderModel(autoencoderFileClaiming(dir, negative), 1); },
                 "a layer size out of range");
+  fs::remove_all(dir);
+}
+
+// A model file with bytes after its networks (a good checksum over them): another layout,
+// or a file written over the end of another.
+TEST(VisionModelFiles, TrailingBytesAreRefused) {
+  const fs::path dir = scratch("trailing");
+  const auto withTrailer = [](const std::string& path) {
+    std::string body = nn::loadBytes(path);
+    body.resize(body.size() - 8);
+    body += "extra";
+    const std::uint64_t sum = fnv1a64(body);
+    body.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    nn::saveBytes(path, body);
+  };
+  CnnConfig small;
+  small.width = small.height = 16;
+  small.channels = {2};
+  small.strides = {2};
+  CnnLocator cnn(small, 1);
+  const std::string cnn_path = (dir / "cnn.bin").string();
+  saveCnnModel(cnn_path, cnn);
+  EXPECT_NO_THROW(loadCnnModel(cnn_path));
+  withTrailer(cnn_path);
+  expectRefused([&] { loadCnnModel(cnn_path); }, "trailing bytes after the networks");
+  AutoencoderConfig ac;
+  ac.width = ac.height = 12;
+  ac.channels1 = ac.channels2 = 2;
+  ac.points = 2;
+  ac.decoder_hidden = 4;
+  ac.downsample = 2;
+  FeaturePointAutoencoder ae(ac, 1);
+  const std::string ae_path = (dir / "ae.bin").string();
+  saveAutoencoderModel(ae_path, ae);
+  EXPECT_NO_THROW(loadAutoencoderModel(ae_path, 1));
+  withTrailer(ae_path);
+  expectRefused([&] { loadAutoencoderModel(ae_path, 1); }, "trailing bytes after the network");
   fs::remove_all(dir);
 }
 

@@ -43,6 +43,7 @@ CnnModel loadCnnModel(const std::string& path) {
         throw std::runtime_error("the refiner's crop is larger than the frame");
       }
     }
+    if (!r.atEnd()) throw std::runtime_error("trailing bytes after the networks");
     model.emplace(std::move(locator), std::move(refiner));
   });
   return std::move(*model);

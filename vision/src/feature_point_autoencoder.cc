@@ -181,6 +181,7 @@ FeaturePointAutoencoder loadAutoencoderModel(const std::string& path, int max_ba
       throw std::runtime_error(e.what());
     }
     model->load(r);
+    if (!r.atEnd()) throw std::runtime_error("trailing bytes after the network");
   });
   return std::move(*model);
 }
