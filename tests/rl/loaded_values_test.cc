@@ -220,6 +220,9 @@ TEST(LoadedAgent, CountersRandomStatesAndRewardAreRangeChecked) {
   expectRefused(lie([&](std::string& b) { patch(b, kEvalRng, cached); }),
                 "the evaluation's random state");
   expectRefused(lie([](std::string& b) { patch(b, kReward, 7); }), "reward type 7 is unknown");
+  // The seeds of the episodes in flight: their count (before the replay flag) must fit the file.
+  expectRefused(lie([](std::string& b) { patch(b, b.size() - 5, std::uint32_t{1000}); }),
+                "environment count 1000 out of range");
   expectRefused(lie([](std::string& b) { patch(b, kThreshold, -0.1); }), "reward threshold -0.1");
   expectRefused(
       lie([](std::string& b) { patch(b, kThreshold, std::numeric_limits<double>::quiet_NaN()); }),

@@ -193,6 +193,19 @@ TEST(RobotModelErrors, ValuesOutOfRangeAreRefusedNamingTheElement) {
                    "overflows");
 }
 
+TEST(RobotModelErrors, FoldersAndDevicesAreNotRead) {
+  for (const char* not_a_file : {"/tmp", "/dev/zero"}) {
+    try {
+      loadRobotModel(not_a_file);
+      ADD_FAILURE() << not_a_file;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(not_a_file) + ": not a regular file"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(RobotModelErrors, MissingFileNamesThePath) {
   try {
     loadRobotModel("/nonexistent/robot.urdf");

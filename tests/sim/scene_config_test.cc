@@ -102,6 +102,16 @@ TEST(SceneConfig, SessionLimitsAreBounded) {
 
 TEST(SceneConfig, MissingAndMalformedFiles) {
   EXPECT_THROW(loadSceneConfig("/nonexistent/scene.yaml"), std::runtime_error);
+  // A folder, or a device that never ends, is not read.
+  for (const char* not_a_file : {"/tmp", "/dev/zero"}) {
+    try {
+      loadSceneConfig(not_a_file);
+      ADD_FAILURE() << not_a_file;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  expectError("urdf: hollie.urdf", "urdf: /tmp", "robot.urdf");
   expectError("robot:", "robot: [", "<file>");
 }
 

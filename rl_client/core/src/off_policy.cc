@@ -483,7 +483,10 @@ void OffPolicyAgent::load(const std::string& path) {
     if (version >= 3) {
       vec_steps_ = checkedCount(r.pod<std::int64_t>(), "vector steps");
       const auto envs = r.pod<std::uint32_t>();
-      if (envs > 1u << 16) throw std::runtime_error("environment count out of range");
+      if (envs > 1u << 16 || 2 * std::size_t{envs} * sizeof(std::uint64_t) > r.remaining()) {
+        throw std::runtime_error("environment count " + std::to_string(envs) +
+                                 " out of range (or more seeds than the file holds)");
+      }
       saved_seeds_.resize(2 * static_cast<std::size_t>(envs));
       for (auto& seed : saved_seeds_) seed = r.pod<std::uint64_t>();
     }

@@ -4,6 +4,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -325,6 +326,14 @@ std::shared_ptr<const RobotModel> parseRobotModel(const std::string& urdf_xml,
 
 std::shared_ptr<const RobotModel> loadRobotModel(const std::string& urdf_path,
                                                  const std::string& tool_frame) {
+  // A FIFO or a device would be read without end; a robot description is tens of kB.
+  constexpr std::uintmax_t kMaxUrdfBytes = 16 << 20;
+  std::error_code ec;
+  const auto type = std::filesystem::status(urdf_path, ec).type();
+  if (!ec && type != std::filesystem::file_type::regular) fail(urdf_path, "not a regular file");
+  if (!ec && std::filesystem::file_size(urdf_path, ec) > kMaxUrdfBytes && !ec) {
+    fail(urdf_path, "over 16 MiB, not a robot description");
+  }
   std::ifstream in(urdf_path);
   if (!in) fail(urdf_path, "cannot open the URDF file");
   std::stringstream ss;

@@ -135,7 +135,9 @@ void readRobot(const Reader& r, const YAML::Node& n, const std::filesystem::path
   if (!n) r.fail("robot", "is required");
   std::filesystem::path urdf = r.text(n["urdf"], "robot.urdf");
   if (urdf.is_relative()) urdf = dir / urdf;
-  if (!std::filesystem::exists(urdf)) r.fail("robot.urdf", "no such file: " + urdf.string());
+  if (!std::filesystem::is_regular_file(urdf)) {
+    r.fail("robot.urdf", "no such file (or not a regular file): " + urdf.string());
+  }
   c.robot_urdf = urdf.lexically_normal().string();
   if (n["tool_frame"]) c.tool_frame = r.text(n["tool_frame"], "robot.tool_frame");
   c.world_from_base = poseFrom(r, n["base_pose"], "robot.base_pose");
@@ -298,6 +300,13 @@ TargetArea targetArea(const SceneConfig& scene) {
 
 std::shared_ptr<const SceneConfig> loadSceneConfig(const std::string& yaml_path) {
   const Reader r(yaml_path);
+  // A FIFO or a device would be read without end; a scene is a few kB.
+  std::error_code ec;
+  const auto type = std::filesystem::status(yaml_path, ec).type();
+  if (!ec && type != std::filesystem::file_type::regular) r.fail("<file>", "not a regular file");
+  if (!ec && std::filesystem::file_size(yaml_path, ec) > (1 << 20) && !ec) {
+    r.fail("<file>", "over 1 MiB, not a scene");
+  }
   YAML::Node root;
   try {
     root = YAML::LoadFile(yaml_path);
