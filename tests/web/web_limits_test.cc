@@ -399,6 +399,22 @@ TEST(WebLimits, AStartThatFailedLeavesNothingForTheNextRequestToCrashOn) {
   EXPECT_TRUE(web.running());
 }
 
+// Found by fuzz/web_routes_fuzz.cc: the 404 repeated the path, and JSON of invalid UTF-8
+// threw out of httplib's error handling (std::terminate).
+TEST(WebLimits, APathOfInvalidUtf8GetsAnAnswerNotACrash) {
+  WebProcess web("utf8");
+  for (const char* path : {"/%FF", "/api/runs/%FF", "/api/runs/r%E4/files/x"}) {
+    const auto get = web.http().Get(path);
+    ASSERT_TRUE(get) << path << ": " << errorOf(get);
+    EXPECT_GE(get->status, 400) << path;
+    EXPECT_TRUE(json::parse(get->body, nullptr, false).is_object()) << path << ": " << get->body;
+  }
+  const auto post = web.http().Post("/api/runs/bare/re%E4ume", "", "application/json");
+  ASSERT_TRUE(post) << errorOf(post);
+  EXPECT_EQ(post->status, 404);
+  EXPECT_TRUE(web.running());
+}
+
 TEST(WebLimits, HealthHasTheVersionAndNotTheRunsFolderPath) {
   WebProcess web("health");
   const auto res = web.http().Get("/api/health");

@@ -36,7 +36,7 @@ struct Watch {
 };
 
 bool send(httplib::DataSink& sink, const char* event, const json& data) {
-  const std::string text = std::string("event: ") + event + "\ndata: " + data.dump() + "\n\n";
+  const std::string text = std::string("event: ") + event + "\ndata: " + jsonText(data) + "\n\n";
   return sink.write(text.data(), text.size());
 }
 

@@ -47,7 +47,7 @@ void sendErrorAndClose(httplib::Response& res, int status, const std::string& me
   // httplib 0.11 keeps a connection open unless writing to it fails, but the bytes after a
   // body that was not read to its end are not a request: the answer comes from a provider
   // that reports a failure once it has written all of it, and the connection is closed.
-  auto body = std::make_shared<std::string>(nlohmann::json{{"error", message}}.dump());
+  auto body = std::make_shared<std::string>(jsonText({{"error", message}}));
   res.status = status;
   res.set_header("Connection", "close");
   res.set_content_provider(body->size(), "application/json",

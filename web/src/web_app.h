@@ -27,6 +27,10 @@ struct WebApp {
 
 inline constexpr const char* kBodyTooLarge = "the request body is larger than 1 MiB";
 
+// JSON text that never throws: a request's path is bytes, and an error message that repeats
+// it would otherwise make dump() throw on invalid UTF-8 (GET /%FF ended reach-web that way);
+// such bytes become U+FFFD.
+std::string jsonText(const nlohmann::json& value);
 void sendJson(httplib::Response& res, const nlohmann::json& body, int status = 200);
 void sendError(httplib::Response& res, int status, const std::string& message);
 // As sendError, and the connection is closed after the answer: for a request whose body was

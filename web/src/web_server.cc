@@ -226,9 +226,13 @@ std::string WebServer::url() const {
 
 // ---------------------------------------------------------------- helpers of the routes
 
+std::string jsonText(const json& value) {
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 void sendJson(httplib::Response& res, const json& body, int status) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(jsonText(body), "application/json");
 }
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
