@@ -10,6 +10,7 @@ add_library(reach_vision STATIC
   src/cylinder_silhouette.cc
   src/dataset.cc
   src/extraction_report.cc
+  src/feasible_region.cc
   src/feature_point_autoencoder.cc
   src/frame.cc
   src/occlusion_augmenter.cc

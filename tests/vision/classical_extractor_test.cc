@@ -146,5 +146,34 @@ TEST_F(ClassicalOnServerFrames, BadFramesGiveClearErrors) {
   EXPECT_THROW(ClassicalExtractor(BackgroundModel{}, d.info().geometry), std::logic_error);
 }
 
+// Frames recorded at random arm poses (reach-vision dataset --arm random, seeds 20, 21, 25
+// and 29) where the arm's hand covers much of the cylinder. The positions the pixels allow
+// reach 2.6-3.9 mm from the estimate; the set of them, linearised, was taken for 4.0-4.3 mm
+// wide in the three frames 50-60 % visible (declined as uncertain) and for 2.1 mm wide in the
+// 37 % one, whose answer was 3.1 mm off. The last, 60 % visible, shows only the cap poking
+// through the hand: the pixels leave the position open by 6 mm, and the centre of what they
+// allow is 5.8 mm off.
+TEST(ClassicalOnRecordedFrames, AnswersWhatThePixelsFixUnderTheArmAndDeclinesTheRest) {
+  const Dataset d = Dataset::open(std::string(REACH_VISION_TEST_DATA) + "/occluded_frames");
+  BackgroundModel bg;
+  for (const auto& f : d.backgroundFiles()) bg.add(d.loadFrame(f));
+  ClassicalExtractor ex(bg, d.info().geometry);
+  ASSERT_EQ(d.size(), 5u);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const FrameLabel& l = d.labels()[i];
+    const Extraction e = ex.extract(d.frame(i));
+    if (l.file == "frames/seed20_002110.png") {
+      EXPECT_EQ(e.status, ExtractionStatus::kUncertain) << statusName(e.status);
+      EXPECT_GT(e.uncertainty, 0.005);
+      continue;
+    }
+    EXPECT_TRUE(e.found()) << l.file << " (" << 100 * l.visible_fraction
+                           << " % visible): " << statusName(e.status) << ", " << e.why;
+    if (!e.found()) continue;
+    EXPECT_LT((e.position.head<2>() - l.target.head<2>()).norm(), 0.003) << l.file;
+    EXPECT_LE(e.uncertainty, 0.004) << l.file;
+  }
+}
+
 }  // namespace
 }  // namespace reach::vision

@@ -3,22 +3,16 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
+#include "reach/vision/feasible_region.h"
+
 namespace reach::vision {
 namespace {
-
-// A pixel whose content the fit knows: inside the target (1) or plain background (0).
-// Pixels the arm changed, and pixels outside the image, are unknown and not listed.
-struct KnownPixel {
-  Eigen::Vector2d uv;
-  double inside = 0.0;
-};
 
 // Pixels around the blob's box that the fits see (an upright outline fits its blob's box).
 constexpr int kUprightPad = 3;
@@ -30,12 +24,6 @@ int brightness(const Frame& f, int w, int r, int c) {
 
 double coverage(double sd) { return std::clamp(0.5 - sd, 0.0, 1.0); }
 
-// Whether p is within `pad` of the outline's bounding box (farther pixels are saturated).
-bool nearBox(const ConvexPolygon& poly, const Eigen::Vector2d& p, double pad) {
-  return p.x() > poly.lower().x() - pad && p.y() > poly.lower().y() - pad &&
-         p.x() < poly.upper().x() + pad && p.y() < poly.upper().y() + pad;
-}
-
 // Least squares of (area coverage - label) over a shift of the outline in the image. For a
 // pixel centre at distance s from a straight edge, coverage 0.5 - s has zero mean error
 // against point-sampled labels, so the fit is unbiased and uses every boundary pixel.
@@ -45,7 +33,7 @@ Eigen::Vector2d fitShift(const ConvexPolygon& poly, const std::vector<KnownPixel
     Eigen::Matrix2d h = 1e-6 * Eigen::Matrix2d::Identity();
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     for (const KnownPixel& k : known) {
-      if (!nearBox(poly, k.uv - shift, 1.0)) continue;
+      if (!poly.nearBox(k.uv - shift, 1.0)) continue;
       Eigen::Vector2d n = Eigen::Vector2d::Zero();
       const double c = 0.5 - poly.signedDistance(k.uv - shift, &n);
       if (c <= 0.0 || c >= 1.0) continue;
@@ -58,123 +46,6 @@ Eigen::Vector2d fitShift(const ConvexPolygon& poly, const std::vector<KnownPixel
     if (len < 1e-4) break;
   }
   return shift;
-}
-
-// Clips a convex polygon (in place) to the half-plane g . p + c >= 0.
-void clipHalfPlane(std::vector<Eigen::Vector2d>& poly, std::vector<Eigen::Vector2d>& tmp,
-                   const Eigen::Vector2d& g, double c) {
-  tmp.clear();
-  for (std::size_t i = 0, n = poly.size(); i < n; ++i) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d& b = poly[(i + 1) % n];
-    const double fa = g.dot(a) + c, fb = g.dot(b) + c;
-    if (fa >= 0) tmp.push_back(a);
-    if ((fa >= 0) != (fb >= 0)) tmp.push_back(a + (fa / (fa - fb)) * (b - a));
-  }
-  poly.swap(tmp);
-}
-
-Eigen::Vector2d polygonCentroid(const std::vector<Eigen::Vector2d>& p) {
-  double a = 0;
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0, n = p.size(); i < n; ++i) {
-    const Eigen::Vector2d& u = p[i];
-    const Eigen::Vector2d& v = p[(i + 1) % n];
-    const double w = u.x() * v.y() - v.x() * u.y();
-    a += w;
-    c += w * (u + v);
-  }
-  if (std::abs(a) < 1e-12) {
-    c.setZero();
-    for (const auto& q : p) c += q;
-    return c / static_cast<double>(p.size());
-  }
-  return c / (3.0 * a);
-}
-
-// The centroid of the shifts that every pixel near the outline agrees with (each label
-// says on which side of the outline the pixel centre lies): with the labels exact, the
-// true shift lies in that set, and its centroid is the estimate of least expected squared
-// error. Each pixel's condition is linearised at the current shift, which is refreshed
-// twice. Returns the shift unchanged where the conditions contradict each other even with a
-// little slack (region is then empty); otherwise region holds the set, relative to the
-// returned shift.
-// Pixels whose label (inside or outside) constrains where an outline may lie.
-struct Constraint {
-  const ConvexPolygon* outline;
-  const std::vector<KnownPixel>* pixels;
-};
-
-constexpr double kSearch = 1.5;  // pixels
-constexpr double kSlack = 0.15;  // pixels
-
-// Scratch of feasibleCentre, kept by the extractor so that no frame allocates.
-struct FeasibleScratch {
-  struct Candidate {
-    const ConvexPolygon* outline;
-    Eigen::Vector2d uv;
-    double sign;  // -1: the label says inside, +1: outside
-  };
-  struct HalfPlane {
-    Eigen::Vector2d g;
-    double c;  // g . shift + c >= 0
-  };
-  std::vector<Candidate> candidates;
-  std::vector<HalfPlane> planes;
-  std::vector<Eigen::Vector2d> region, tmp;
-};
-
-// Clips the search box by every plane, each loosened by slack; false when nothing is left.
-bool clipRegion(FeasibleScratch& f, double slack) {
-  f.region = {{-kSearch, -kSearch}, {kSearch, -kSearch}, {kSearch, kSearch}, {-kSearch, kSearch}};
-  for (const auto& p : f.planes) {
-    clipHalfPlane(f.region, f.tmp, p.g, p.c + slack);
-    if (f.region.size() < 3) return false;
-  }
-  return true;
-}
-
-Eigen::Vector2d feasibleCentre(std::initializer_list<Constraint> constraints, Eigen::Vector2d shift,
-                               FeasibleScratch& f) {
-  // Pixels that can bound the set: within the search box's reach of an outline.
-  f.candidates.clear();
-  for (const Constraint& con : constraints) {
-    for (const KnownPixel& k : *con.pixels) {
-      if (!nearBox(*con.outline, k.uv - shift, 1.5 + kSearch)) continue;
-      const double sign = k.inside > 0.5 ? -1.0 : 1.0;
-      if (sign * con.outline->signedDistance(k.uv - shift) > 1.5 + kSearch) continue;
-      f.candidates.push_back({con.outline, k.uv, sign});
-    }
-  }
-  for (int pass = 0; pass < 2; ++pass) {
-    f.planes.clear();
-    for (const auto& k : f.candidates) {
-      Eigen::Vector2d n = Eigen::Vector2d::Zero();
-      const double margin = k.sign * k.outline->signedDistance(k.uv - shift, &n);
-      if (margin <= 1.5) f.planes.push_back({-k.sign * n, margin});
-    }
-    // The outline model is not pixel-exact (a rim of a few dozen points, a rasteriser's tie
-    // rules): where no shift satisfies every pixel, each may be off by a little.
-    if (!clipRegion(f, 0.0) && !clipRegion(f, kSlack)) {
-      f.region.clear();
-      return shift;
-    }
-    const Eigen::Vector2d c = polygonCentroid(f.region);
-    shift += c;
-    for (auto& v : f.region) v -= c;
-    if (c.norm() < 1e-4) break;
-  }
-  return shift;
-}
-
-// How far (metres) the positions in a feasible region (image shifts around the estimate)
-// reach; a region that fills the search box means the pixels do not fix the position.
-double regionReach(const std::vector<Eigen::Vector2d>& region, const Eigen::Matrix2d& jacobian) {
-  if (region.empty()) return std::numeric_limits<double>::infinity();  // pixels contradict
-  const Eigen::PartialPivLU<Eigen::Matrix2d> lu(jacobian);
-  double reach = 0;
-  for (const auto& v : region) reach = std::max(reach, lu.solve(v).norm());
-  return reach;
 }
 
 // d(u, v) / d(x, y) of the image of a table point at height z.
@@ -226,7 +97,7 @@ struct ClassicalExtractor::Scratch {
   std::vector<KnownPixel> known;
   std::vector<KnownPixel> known_cap;  // target pixels: on the cap (1) or the side (0)
   ConvexPolygon cap;
-  FeasibleScratch feasible;
+  FeasibleRegion feasible;
   std::vector<double> residual, residual_step;
   SilhouetteProjector projector;
   ConvexPolygon poly;
@@ -261,7 +132,8 @@ void targetMask(const Frame& f, const std::vector<std::uint8_t>& bg, const Class
   const std::uint8_t* p = f.rgb.data();
   const std::uint8_t* b = bg.data();
   for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
-    target[i] = targetColoured(p, c.min_blue_excess) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
+    target[i] =
+        targetColoured(p, c.min_blue_excess) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
   }
 }
 
@@ -437,8 +309,9 @@ void ClassicalExtractor::measureBlob(const Frame& frame, Blob& blob) {
 }
 
 // Known pixels within pad of the blob's box (beyond them lies only background the fit cannot
-// reach): the blob's inside, plain background outside. Other target pixels and pixels the
-// arm changed are unknown: the arm may hide the target there.
+// reach): target pixels inside (the blob's, and specks too small to be one, seen between the
+// arm's links), plain background outside. Pixels the arm changed are unknown: the arm may
+// hide the target there.
 void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int pad) {
   Scratch& s = *scratch_;
   const int w = frame.view.width, h = frame.view.height;
@@ -450,9 +323,8 @@ void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int 
     const int* row = s.labels.ptr<int>(r);
     for (int c = rx0; c < rx1; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
-      const bool inside = blob.contains(row[c]);
-      if (!inside && (stages_.target[i] ||
-                      differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold)) {
+      const bool inside = blob.contains(row[c]) || stages_.target[i];
+      if (!inside && differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold) {
         continue;
       }
       s.known.push_back({{c + 0.5, r + 0.5}, inside ? 1.0 : 0.0});
@@ -490,6 +362,9 @@ void ClassicalExtractor::judge(const Fit& best, bool ambiguous, Extraction& out)
   } else if (ambiguous) {
     out.status = ExtractionStatus::kUncertain;
     out.why = "an upright and a lying cylinder both fit what the arm leaves visible";
+  } else if (!std::isfinite(best.uncertainty)) {
+    out.status = ExtractionStatus::kUncertain;
+    out.why = "no position of the fitted cylinder agrees with every visible pixel";
   } else if (best.uncertainty > config_.max_uncertainty) {
     out.status = ExtractionStatus::kUncertain;
     out.why = "the visible part leaves the position open by " +
@@ -518,11 +393,11 @@ ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
     if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
     Eigen::Vector2d shift = outer == 0 ? fitShift(fit.outline, s.known) : Eigen::Vector2d::Zero();
     if (s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
-      shift = feasibleCentre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, s.feasible);
+      shift = s.feasible.centre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, true);
     }
     const Eigen::Matrix2d jac = imageJacobian(view, fit.pose.centre);
     xy += jac.partialPivLu().solve(shift);
-    fit.uncertainty = regionReach(s.feasible.region, jac);
+    fit.uncertainty = s.feasible.reach(jac);
     if (shift.norm() < 0.01) break;  // a tenth of a millimetre
   }
   fit.pose = uprightAt(geometry_, xy.x(), xy.y());
@@ -573,11 +448,14 @@ ClassicalExtractor::Fit ClassicalExtractor::fitLying(const CameraView& view,
   }
   if (!project(p, &fit.outline)) return fit;
   const Eigen::Vector3d centre(p.x(), p.y(), z);
+  // Linearised only: the set is one of (x, y, yaw), and the exact set of shifts at the fitted
+  // yaw comes no nearer the truth (on 3000 cylinders on their side it answered 3 more, one of
+  // them 3.0 mm off).
   const Eigen::Vector2d shift =
-      feasibleCentre({{&fit.outline, &s.known}}, Eigen::Vector2d::Zero(), s.feasible);
+      s.feasible.centre({{&fit.outline, &s.known}}, Eigen::Vector2d::Zero(), false);
   const Eigen::Matrix2d centre_jac = imageJacobian(view, centre);
   p.head<2>() += centre_jac.partialPivLu().solve(shift);
-  fit.uncertainty = regionReach(s.feasible.region, centre_jac);
+  fit.uncertainty = s.feasible.reach(centre_jac);
   fit.yaw = std::remainder(p.z(), std::numbers::pi);  // a cylinder's axis has no direction
   fit.pose = lyingAt(geometry_, p.x(), p.y(), fit.yaw);
   if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
@@ -590,7 +468,7 @@ void ClassicalExtractor::residuals(const ConvexPolygon& outline, std::vector<dou
   r.resize(known.size());
   for (std::size_t i = 0; i < known.size(); ++i) {
     const double cov =
-        nearBox(outline, known[i].uv, 1.0) ? coverage(outline.signedDistance(known[i].uv)) : 0.0;
+        outline.nearBox(known[i].uv, 1.0) ? coverage(outline.signedDistance(known[i].uv)) : 0.0;
     r[i] = cov - known[i].inside;
   }
 }
@@ -608,7 +486,7 @@ void ClassicalExtractor::score(Fit& fit, const ConvexPolygon* cap) const {
   }
   for (const KnownPixel& k : scratch_->known) {
     const bool labelled_inside = k.inside > 0.5;
-    if (!nearBox(fit.outline, k.uv, 1.0)) {
+    if (!fit.outline.nearBox(k.uv, 1.0)) {
       contradicted += labelled_inside;
       continue;
     }

@@ -52,6 +52,13 @@ class ConvexPolygon {
   // Bounding box: min (u, v) and max (u, v).
   Eigen::Vector2d lower() const { return lower_; }
   Eigen::Vector2d upper() const { return upper_; }
+  // Whether p is within `pad` of the bounding box (farther pixels are saturated).
+  bool nearBox(const Eigen::Vector2d& p, double pad) const {
+    return p.x() > lower_.x() - pad && p.y() > lower_.y() - pad && p.x() < upper_.x() + pad &&
+           p.y() < upper_.y() + pad;
+  }
+  // Per edge (nu, nv, c): n . p - c is p's distance to the edge's line, outward positive.
+  const std::vector<Eigen::Vector3d>& edges() const { return edges_; }
 
   // The hull of points (Andrew's monotone chain); reuses this polygon's storage.
   void assignHull(std::vector<Eigen::Vector2d>& points);
