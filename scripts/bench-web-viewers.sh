@@ -101,7 +101,11 @@ viewers = sys.argv[1]
 rows = [list(map(float, r.split())) for r in sys.argv[2:]]
 a = statistics.mean(r[0] for r in rows)
 w = statistics.mean(r[1] for r in rows)
+# Other work on the machine moves both numbers from run to run: the median of the rounds'
+# ratios says more than the ratio of the means.
+ratio = statistics.median(r[1] / r[0] for r in rows)
 print(f"mean: {a:.2f} episodes/s alone, {w:.2f} watched by {viewers} ({100 * (w / a - 1):+.1f} %); "
+      f"median of the rounds' ratios {100 * (ratio - 1):+.1f} %; "
       f"GET /api/runs while watched: p50 {statistics.mean(r[2] for r in rows):.1f} ms, "
       f"p95 {max(r[3] for r in rows):.1f} ms (worst round)")
 EOF
