@@ -12,6 +12,16 @@
 
 namespace reach::test {
 
+// load() must throw std::runtime_error whose message holds `words`.
+inline void expectRefused(const std::function<void()>& load, const std::string& words) {
+  try {
+    load();
+    ADD_FAILURE() << "loaded (expected: " << words << ")";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
 // load(path) must throw std::runtime_error for each lie written over path's good model;
 // kind: the words every such error starts its complaint with ("CNN model").
 inline void expectFilesThatLieRefused(const std::string& path, const std::string& file_name,

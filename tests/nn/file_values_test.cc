@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "archive_file_checks.h"
 #include "reach/nn/adam.h"
 #include "reach/nn/mlp.h"
 #include "reach/nn/spatial_softargmax.h"
@@ -17,14 +18,7 @@
 namespace reach::nn {
 namespace {
 
-void expectRefused(const std::function<void()>& load, const std::string& words) {
-  try {
-    load();
-    ADD_FAILURE() << "loaded (expected: " << words << ")";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
-}
+using reach::test::expectRefused;
 
 TEST(FileValues, NonFiniteWeightIsRefusedNamingTheSection) {
   Rng rng(3);

@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "archive_file_checks.h"
 #include "reach/common/checksum.h"
 #include "reach/rl/her.h"
 #include "reach/rl/normalizer.h"
@@ -24,14 +25,7 @@ namespace {
 constexpr TransitionDims kDims{3, 2, 1};
 constexpr int kCapacity = 6;
 
-void expectRefused(const std::function<void()>& load, const std::string& words) {
-  try {
-    load();
-    ADD_FAILURE() << "loaded (expected: " << words << ")";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
-}
+using reach::test::expectRefused;
 
 template <typename T>
 void patch(std::string& bytes, std::size_t at, T value) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "archive_file_checks.h"
 #include "reach/common/checksum.h"
 #include "reach/common/png.h"
 #include "reach/nn/archive_file.h"
@@ -31,14 +32,7 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-void expectRefused(const std::function<void()>& load, const std::string& words) {
-  try {
-    load();
-    ADD_FAILURE() << "loaded (expected: " << words << ")";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
-}
+using reach::test::expectRefused;
 
 // A CNN model file holding only the sizes of its one network (no weights follow).
 std::string cnnFileClaiming(const fs::path& dir, const CnnConfig& c) {
