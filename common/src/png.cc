@@ -5,12 +5,12 @@
 #include <csetjmp>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
 
 #include "reach/common/atomic_file.h"
+#include "reach/common/file_checks.h"
 
 namespace reach::png {
 namespace {
@@ -116,21 +116,6 @@ bool readRowsGuarded(png_structp png, png_bytep* rows) {
   return true;
 }
 
-// A FIFO or a device (/dev/zero) would be read without end, a huge file whole.
-void checkFile(const std::string& path) {
-  std::error_code ec;
-  const auto type = std::filesystem::status(path, ec).type();
-  if (ec) return;  // the open below says why
-  if (type != std::filesystem::file_type::regular) {
-    throw std::invalid_argument(path + ": not a regular file");
-  }
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxFileBytes) {
-    throw std::invalid_argument(path + ": " + std::to_string(size) +
-                                " bytes, over the 64 MiB of any frame's PNG");
-  }
-}
-
 }  // namespace
 
 std::string encode(int width, int height, const std::uint8_t* rgb, std::size_t size) {
@@ -181,7 +166,9 @@ void writeFile(const std::string& path, const RgbImage& image) {
 }
 
 RgbImage readFile(const std::string& path) {
-  checkFile(path);
+  if (const auto problem = fileProblem(path, kMaxFileBytes)) {
+    throw std::invalid_argument(path + ": " + *problem);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -1,10 +1,10 @@
 #include "reach/nn/binary_io.h"
 
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "reach/common/atomic_file.h"
+#include "reach/common/file_checks.h"
 
 namespace reach::nn {
 
@@ -13,12 +13,8 @@ void saveBytes(const std::string& path, const std::string& bytes) {
 }
 
 std::string loadBytes(const std::string& path) {
-  // A folder, a FIFO or a device (/dev/zero) is no archive, and the last two never end.
-  std::error_code ec;
-  const auto type = std::filesystem::status(path, ec).type();
-  if (!ec && type != std::filesystem::file_type::regular) {
-    throw std::runtime_error(path + " is not a regular file");
-  }
+  // No size limit: an agent file with its replay's frames is legitimately gigabytes.
+  if (const auto problem = fileProblem(path)) throw std::runtime_error(path + " is " + *problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + path);
   std::ostringstream s;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "reach/common/atomic_file.h"
+#include "reach/common/file_checks.h"
 #include "reach/common/png.h"
 
 namespace reach::vision {
@@ -167,21 +168,17 @@ FrameLabel parseRow(const std::string& line, const std::string& where) {
   return l;
 }
 
-// A FIFO or a device would be read without end: a data set's files are regular files.
-void requireRegularFile(const fs::path& p) {
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) throw std::runtime_error(p.string() + " is not a regular file");
+void requireRegularFile(const fs::path& p, std::uintmax_t max_bytes = kNoSizeLimit) {
+  if (const auto problem = fileProblem(p, max_bytes)) {
+    throw std::runtime_error(p.string() + " is " + *problem);
+  }
 }
 
 // meta.json is a few hundred bytes.
 constexpr std::uintmax_t kMaxMetaBytes = 1 << 20;
 
 std::string slurp(const fs::path& p) {
-  requireRegularFile(p);
-  std::error_code ec;
-  if (fs::file_size(p, ec) > kMaxMetaBytes && !ec) {
-    throw std::runtime_error(p.string() + " is over 1 MiB, not a data set's meta.json");
-  }
+  requireRegularFile(p, kMaxMetaBytes);
   std::ifstream in(p, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + p.string());
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

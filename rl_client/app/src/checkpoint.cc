@@ -9,6 +9,7 @@
 
 #include "reach/common/atomic_file.h"
 #include "reach/common/checksum.h"
+#include "reach/common/file_checks.h"
 #include "reach/nn/binary_io.h"
 
 namespace fs = std::filesystem;
@@ -202,11 +203,8 @@ std::optional<CheckpointFiles> CheckpointDir::read(bool checksum_files) const {
   const fs::path manifest = d / kManifest;
   std::error_code ec;
   if (!fs::exists(manifest, ec)) return std::nullopt;
-  const auto size = fs::file_size(manifest, ec);
-  if (ec || size > kMaxManifestBytes) {
-    badManifest(manifest.string(), ec ? "cannot be sized: " + ec.message()
-                                      : "not a checkpoint manifest (" + std::to_string(size) +
-                                            " bytes; a manifest has a few hundred)");
+  if (const auto problem = fileProblem(manifest, kMaxManifestBytes)) {
+    badManifest(manifest.string(), "not a checkpoint manifest (" + *problem + ")");
   }
   const std::string text = nn::loadBytes(manifest.string());
   const nlohmann::json m = nlohmann::json::parse(text, nullptr, false);

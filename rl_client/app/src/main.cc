@@ -139,10 +139,15 @@ struct TrainArgs {
   std::optional<int> learner_threads;
 };
 
-// The experiment's YAML: from --config, or from the checkpoint on --resume; then --set,
-// --seed and --episodes on top.
-// Errors name the file the config came from.
-std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::string& out) {
+// The experiment: its YAML from --config, or from the checkpoint on --resume, with --set,
+// --seed and --episodes on top (the text the checkpoints keep), and that YAML parsed. Errors
+// name the file the config came from.
+struct Experiment {
+  std::string yaml;
+  reach::agent::ExperimentConfig config;
+};
+
+Experiment experimentOf(const TrainArgs& t, const CommonArgs& c, const std::string& out) {
   std::string yaml, source = t.config;
   if (t.resume && t.config.empty()) {
     const auto files = reach::agent::CheckpointDir(reach::agent::checkpointDirOf(out)).latest();
@@ -159,9 +164,10 @@ std::string experimentYaml(const TrainArgs& t, const CommonArgs& c, const std::s
       sets.push_back(reach::agent::totalEpisodesOverride(reach::agent::applyOverrides(yaml, sets),
                                                          *t.episodes));
     }
-    std::string result = reach::agent::applyOverrides(yaml, sets);
-    reach::agent::parseExperimentConfig(result);
-    return result;
+    Experiment e;
+    e.yaml = reach::agent::applyOverrides(yaml, sets);
+    e.config = reach::agent::parseExperimentConfig(e.yaml);
+    return e;
   } catch (const std::invalid_argument&) {
     reach::agent::rethrowConfigErrorFrom(source);
   }
@@ -192,8 +198,7 @@ int runTrain(const TrainArgs& t, const CommonArgs& c) {
 int trainAndEvaluate(const TrainArgs& t, const CommonArgs& c, const std::string& out,
                      const reach::agent::RunFolderLock& lock, reach::agent::RunStatusFile& status) {
   using namespace reach::agent;
-  const std::string yaml = experimentYaml(t, c, out);
-  const ExperimentConfig config = parseExperimentConfig(yaml);
+  const auto [yaml, config] = experimentOf(t, c, out);
   status.setExperiment(config.name, algorithmLabel(config));
   Servers servers = connect(c.servers, c.local_threads.value_or(localThreads(kTraining)));
   ReachEnvProvider envs(servers.addresses, c.security);

@@ -4,12 +4,13 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+
+#include "reach/common/file_checks.h"
 
 namespace reach::sim {
 namespace {
@@ -328,12 +329,7 @@ std::shared_ptr<const RobotModel> loadRobotModel(const std::string& urdf_path,
                                                  const std::string& tool_frame) {
   // A FIFO or a device would be read without end; a robot description is tens of kB.
   constexpr std::uintmax_t kMaxUrdfBytes = 16 << 20;
-  std::error_code ec;
-  const auto type = std::filesystem::status(urdf_path, ec).type();
-  if (!ec && type != std::filesystem::file_type::regular) fail(urdf_path, "not a regular file");
-  if (!ec && std::filesystem::file_size(urdf_path, ec) > kMaxUrdfBytes && !ec) {
-    fail(urdf_path, "over 16 MiB, not a robot description");
-  }
+  if (const auto problem = fileProblem(urdf_path, kMaxUrdfBytes)) fail(urdf_path, *problem);
   std::ifstream in(urdf_path);
   if (!in) fail(urdf_path, "cannot open the URDF file");
   std::stringstream ss;

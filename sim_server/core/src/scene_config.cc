@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "reach/common/file_checks.h"
+
 namespace reach::sim {
 namespace {
 
@@ -301,12 +303,7 @@ TargetArea targetArea(const SceneConfig& scene) {
 std::shared_ptr<const SceneConfig> loadSceneConfig(const std::string& yaml_path) {
   const Reader r(yaml_path);
   // A FIFO or a device would be read without end; a scene is a few kB.
-  std::error_code ec;
-  const auto type = std::filesystem::status(yaml_path, ec).type();
-  if (!ec && type != std::filesystem::file_type::regular) r.fail("<file>", "not a regular file");
-  if (!ec && std::filesystem::file_size(yaml_path, ec) > (1 << 20) && !ec) {
-    r.fail("<file>", "over 1 MiB, not a scene");
-  }
+  if (const auto problem = fileProblem(yaml_path, 1 << 20)) r.fail("<file>", *problem);
   YAML::Node root;
   try {
     root = YAML::LoadFile(yaml_path);
