@@ -10,6 +10,7 @@ add_library(reach_web STATIC
   src/live_updates.cc
   src/request_body.cc
   src/request_checks.cc
+  src/request_origin.cc
   src/run_folder.cc
   src/sim_client.cc
   src/trainer_processes.cc

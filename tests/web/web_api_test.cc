@@ -171,23 +171,25 @@ TEST(WebApi, LiveUpdatesArriveWithinASecondOfTheTrainerWritingThem) {
   EXPECT_NE(received.find("event: log"), std::string::npos);
 }
 
+// The run's object once it is in `state` with progress reported (within 120 s).
+json waitForState(WebFixture& f, const std::string& run, const std::string& state) {
+  const auto t0 = Clock::now();
+  json r;
+  while (Clock::now() - t0 < std::chrono::seconds(120)) {
+    r = f.get("/api/runs/" + run);
+    if (r["state"] == state && !r["progress"].is_null() && r["progress"]["episodes"] > 0) return r;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ADD_FAILURE() << "no state " << state << ": " << r.dump();
+  return r;
+}
+
 TEST(WebApi, StartsAStopsAndResumesATrainingRun) {
   WebFixture f("control");
   EXPECT_EQ(f.post("/api/runs", R"({"config": "default", "name": "web", "episodes": 20000})",
                    201)["name"],
             "web");
-  const auto waitState = [&](const std::string& state) {
-    const auto t0 = Clock::now();
-    json r;
-    while (Clock::now() - t0 < std::chrono::seconds(120)) {
-      r = f.get("/api/runs/web");
-      if (r["state"] == state && !r["progress"].is_null() && r["progress"]["episodes"] > 0)
-        return r;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    ADD_FAILURE() << "no state " << state << ": " << r.dump();
-    return r;
-  };
+  const auto waitState = [&](const std::string& state) { return waitForState(f, "web", state); };
   const json running = waitState("running");
   EXPECT_TRUE(running["pid"].is_number());
   expectError(f.post("/api/runs", R"({"config": "default", "name": "web"})", 409), "running");
@@ -204,6 +206,26 @@ TEST(WebApi, StartsAStopsAndResumesATrainingRun) {
   waitState("interrupted");
 }
 
+// A page of the server itself, as a browser sends its POSTs: Origin and Sec-Fetch-Site.
+TEST(WebCrossSite, TheServersOwnPageStillStartsAndStopsARun) {
+  WebFixture f("own_origin");
+  const std::string own = "http://127.0.0.1:" + std::to_string(f.port());
+  const httplib::Headers page{{"Origin", own}, {"Sec-Fetch-Site", "same-origin"}};
+  const auto start =
+      f.http().Post("/api/runs", page, R"({"config": "default", "name": "own", "episodes": 20000})",
+                    "application/json; charset=utf-8");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(start->status, 201) << start->body;
+  waitForState(f, "own", "running");
+  // stop as api.js sends it: no body, no Content-Type (fetch sends Content-Length: 0).
+  const auto stop = f.http().Post("/api/runs/own/stop", page, "", "");
+  ASSERT_TRUE(stop);
+  EXPECT_EQ(stop->status, 202) << stop->body;
+  waitForState(f, "own", "interrupted");
+  // Without Origin (curl, scripts, these tests): the route answers.
+  expectError(f.post("/api/runs/own/stop", "", 409), "not running");
+}
+
 }  // namespace
 }  // namespace reach::web::test
 
@@ -217,6 +239,103 @@ WebOptions loopbackOptions(const fs::path& runs) {
   o.server = "127.0.0.1:1";  // never called by these requests
   o.source_root = REACH_SOURCE_ROOT;
   return o;
+}
+
+// reach-web without a token, and a runs folder with one run, "r".
+struct OpenWeb {
+  explicit OpenWeb(const std::string& name) : runs(fs::temp_directory_path() / name) {
+    fs::remove_all(runs);
+    fs::create_directories(runs / "r");
+    WebOptions o = loopbackOptions(runs);
+    o.reach_agent = REACH_AGENT_BIN;  // a request that got through would start it
+    web = WebServer::start(o);
+    http = std::make_unique<httplib::Client>("127.0.0.1", web->port());
+  }
+  // The error of a POST, which must have the status.
+  std::string refused(const std::string& path, const httplib::Headers& headers,
+                      const std::string& body, const std::string& type, int status) {
+    const auto res = http->Post(path.c_str(), headers, body, type.c_str());
+    if (!res) return "(no answer)";
+    EXPECT_EQ(res->status, status) << path << ": " << res->body;
+    return json::parse(res->body).value("error", "(no error)");
+  }
+  bool startedNothing() {
+    return fs::exists(runs / "r") && !fs::exists(runs / "evil") &&
+           std::distance(fs::directory_iterator(runs), fs::directory_iterator()) == 1 &&
+           fs::is_empty(runs / "r");
+  }
+  fs::path runs;
+  std::unique_ptr<WebServer> web;
+  std::unique_ptr<httplib::Client> http;
+};
+
+void expectHas(const std::string& message, const std::string& words) {
+  EXPECT_NE(message.find(words), std::string::npos) << message;
+}
+
+const char* const kStartEvil = R"({"config": "default", "name": "evil", "episodes": 100})";
+
+TEST(WebCrossSite, APostFromAnotherSitesPageIsRefusedAndStartsNothing) {
+  OpenWeb w("reach_web_foreign_origin");
+  const std::string own = "127.0.0.1:" + std::to_string(w.web->port());
+  for (const std::string& origin : std::vector<std::string>{
+           "http://evil.example", "null", "http://127.0.0.1:1", "http://" + own + ".evil.example",
+           "http://evil.example/" + own, "http://user@" + own}) {
+    const std::string e =
+        w.refused("/api/runs", {{"Origin", origin}}, kStartEvil, "application/json", 403);
+    expectHas(e, "Origin '" + origin + "' is not this server's own");
+    expectHas(e, "only from reach-web's own page, or from a client that sends no Origin");
+  }
+  // Body-less, as a form or a no-cors fetch to stop a run would be.
+  expectHas(w.refused("/api/runs/r/stop", {{"Origin", "null"}}, "", "", 403), "Origin 'null'");
+  expectHas(w.refused("/api/runs/r/stop", {{"Origin", "http://evil.example"}}, "",
+                      "application/x-www-form-urlencoded", 403),
+            "is not this server's own");
+  // Two Origin headers, one of them right, are not the server's own either.
+  expectHas(w.refused("/api/runs", {{"Origin", "http://" + own}, {"Origin", "http://evil.example"}},
+                      kStartEvil, "application/json", 403),
+            "is not this server's own");
+  const std::string fetch_site = w.refused("/api/runs", {{"Sec-Fetch-Site", "cross-site"}},
+                                           kStartEvil, "application/json", 403);
+  expectHas(fetch_site, "Sec-Fetch-Site: cross-site");
+  expectHas(fetch_site, "use reach-web's own page");
+  const auto put =
+      w.http->Put("/api/runs", {{"Origin", "http://evil.example"}}, kStartEvil, "application/json");
+  ASSERT_TRUE(put);
+  EXPECT_EQ(put->status, 403);
+  EXPECT_TRUE(w.startedNothing());
+  // Reading stays open to any page, as before.
+  const auto health = w.http->Get(
+      "/api/health", {{"Origin", "http://evil.example"}, {"Sec-Fetch-Site", "cross-site"}});
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200) << health->body;
+  const auto runs = w.http->Get("/api/runs", {{"Origin", "null"}});
+  ASSERT_TRUE(runs);
+  EXPECT_EQ(runs->status, 200) << runs->body;
+  EXPECT_EQ(json::parse(runs->body)["runs"].size(), 1u);
+}
+
+TEST(WebCrossSite, ABodyMustBeDeclaredJson) {
+  OpenWeb w("reach_web_content_type");
+  // What a page may send another site without a preflight: text/plain, a form.
+  const std::string plain = w.refused("/api/runs", {}, kStartEvil, "text/plain", 415);
+  expectHas(plain, "send Content-Type: application/json");
+  expectHas(plain, "not 'text/plain'");
+  expectHas(w.refused("/api/runs", {}, "config=default", "application/x-www-form-urlencoded", 415),
+            "send Content-Type: application/json");
+  expectHas(w.refused("/api/runs/r/stop", {}, "", "text/plain", 415), "not 'text/plain'");
+  expectHas(w.refused("/api/try", {}, "--x--", "multipart/form-data; boundary=x", 415),
+            "not 'multipart/form-data");
+  EXPECT_TRUE(w.startedNothing());
+  // JSON in any case, with a charset, and without Origin: the route answers.
+  const std::string own = "http://127.0.0.1:" + std::to_string(w.web->port());
+  expectHas(w.refused("/api/runs", {}, R"({"config": "no_such_config"})",
+                      "Application/JSON; charset=utf-8", 404),
+            "no experiment config");
+  expectHas(w.refused("/api/runs", {{"Origin", own}}, R"({"config": "no_such_config"})",
+                      "application/json", 404),
+            "no experiment config");
+  expectHas(w.refused("/api/runs/none/stop", {}, "", "", 404), "no run");
 }
 
 TEST(WebSecurity, OnlyLoopbackUnlessAllowedAndThenOnlyWithATokenAndTls) {

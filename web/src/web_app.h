@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "reach/web/agent_trials.h"
@@ -38,6 +39,16 @@ void sendError(httplib::Response& res, int status, const std::string& message);
 void sendErrorAndClose(httplib::Response& res, int status, const std::string& message);
 // Whether the request says a body follows its headers.
 bool carriesBody(const httplib::Request& req);
+// Why a request is refused before routing: its status and the message of its JSON error.
+struct Refusal {
+  int status;
+  std::string message;
+};
+// Cross-site request forgery (request_origin.cc): a POST, PUT, DELETE or PATCH is refused
+// with 403 when its Origin is not the Host it was sent to (`null` included) or its
+// Sec-Fetch-Site is cross-site, and with 415 when its body (or declared Content-Type) is not
+// application/json. Requests without Origin (curl, scripts) and every GET pass.
+std::optional<Refusal> crossSiteRefusal(const httplib::Request& req);
 // Runs a route, answering any HttpError (and anything unexpected, as a 500) as JSON.
 httplib::Server::Handler guarded(
     std::function<void(const httplib::Request&, httplib::Response&)> f);

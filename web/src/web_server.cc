@@ -69,7 +69,7 @@ void refuse(const httplib::Request& req, httplib::Response& res, int status,
 }
 
 // With a token, a request carries it as a bearer header or cookie (/?token= sets the cookie);
-// unserved methods and long paths are refused.
+// cross-site requests that would change state, unserved methods and long paths are refused.
 httplib::Server::HandlerResponse preRouting(const std::string& token, const httplib::Request& req,
                                             httplib::Response& res) {
   using R = httplib::Server::HandlerResponse;
@@ -82,6 +82,10 @@ httplib::Server::HandlerResponse preRouting(const std::string& token, const http
     }
     refuse(req, res, 401,
            "a token is required: open /?token=<token> or send Authorization: Bearer");
+    return R::Handled;
+  }
+  if (const auto refusal = crossSiteRefusal(req)) {
+    refuse(req, res, refusal->status, refusal->message);
     return R::Handled;
   }
   if (!servedMethod(req.method)) {

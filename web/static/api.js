@@ -8,6 +8,8 @@ export class ApiError extends Error {
   }
 }
 
+// reach-web takes a POST only from its own origin (the browser's Origin header) and only with
+// a JSON body: a body-less POST (stop, resume) sends no Content-Type at all.
 async function request(method, path, body) {
   const init = { method, headers: { Accept: 'application/json' } };
   if (body !== undefined) {
