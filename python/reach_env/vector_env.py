@@ -42,8 +42,12 @@ class ReachVectorEnv(VectorEnv):
         pixel_size: tuple[int, int] | None = None,
         render_mode: str | None = None,
         render_size: tuple[int, int] | None = None,
+        max_episode_steps: int | None = None,
         **connection: Any,
     ) -> None:
+        """``max_episode_steps`` (what gymnasium.make_vec passes) stands for max_tries when set."""
+        if max_episode_steps is not None:
+            max_tries = max_episode_steps
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self._core = EnvCore(
