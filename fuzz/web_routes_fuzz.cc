@@ -1,12 +1,12 @@
 // reach-web's request handling in process, without a socket: the input is one raw HTTP request
 // (request line, headers, body) as a client would send it, so that cpp-httplib's own parsing
 // and routing (Server::process_request over a stream in memory) hand it to the routes of
-// WebRoutes: the token check, the body limits, the JSON bodies, the override, name and path
-// checks, the runs folder. An input whose first byte is 0x80 or above goes, without that
-// byte, to a reach-web with a token. reach-server is a Unix socket that does not exist and
-// reach-agent an executable that does not exist, so nothing leaves the process; run folders
-// an input created are removed after it. Every request must be answered with an HTTP status
-// line, and reach-web must still list its runs afterwards.
+// WebRoutes: the loopback Host check, the token check, the body limits, the JSON bodies, the
+// override, name and path checks, the runs folder. An input whose first byte is 0x80 or above goes,
+// without that byte, to a reach-web with a token. reach-server is a Unix socket that does not exist
+// and reach-agent an executable that does not exist, so nothing leaves the process; run folders an
+// input created are removed after it. Every request must be answered with an HTTP status line, and
+// reach-web must still list its runs afterwards.
 #include <fcntl.h>
 #include <httplib.h>
 #include <unistd.h>
@@ -153,7 +153,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   f.tidy();
-  const std::string runs = f.open.handle("GET /api/runs HTTP/1.1\r\n\r\n");
+  const std::string runs = f.open.handle("GET /api/runs HTTP/1.1\r\nHost: 127.0.0.1:8080\r\n\r\n");
   if (!runs.starts_with("HTTP/1.1 200 ")) {
     std::fprintf(stderr, "GET /api/runs after the input: %.300s\n", runs.c_str());
     std::abort();

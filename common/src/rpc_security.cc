@@ -1,5 +1,6 @@
 #include "reach/common/rpc_security.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,22 @@ std::string_view trimmed(std::string_view s) {
          (s.back() == '\n' || s.back() == '\r' || s.back() == ' ' || s.back() == '\t'))
     s.remove_suffix(1);
   return s;
+}
+
+// "127.a.b.c", each part 0..255 in decimal: not a name that only starts with "127." (DNS can
+// point 127.0.0.1.example.com anywhere).
+bool isLoopbackIpv4(std::string_view host) {
+  if (!host.starts_with("127.")) return false;
+  const char* at = host.data();
+  const char* const end = at + host.size();
+  for (int part = 0; part < 4; ++part) {
+    unsigned value = 0;
+    const auto [next, error] = std::from_chars(at, end, value);
+    if (error != std::errc() || value > 255 || next - at > 3) return false;
+    at = next;
+    if (part < 3 && (at == end || *at++ != '.')) return false;
+  }
+  return at == end;
 }
 
 }  // namespace
@@ -88,7 +105,7 @@ std::string loadToken(const std::string& token_file) {
 }
 
 bool isLoopbackHost(std::string_view host) {
-  return host == "localhost" || host == "[::1]" || host == "::1" || host.starts_with("127.");
+  return host == "localhost" || host == "[::1]" || host == "::1" || isLoopbackIpv4(host);
 }
 
 HostPort splitListen(const std::string& listen) {

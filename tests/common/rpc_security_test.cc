@@ -60,5 +60,15 @@ TEST_F(SecretFiles, TokensLongerThanMetadataMayCarryAreRefused) {
   EXPECT_EQ(loadToken(write("longest", std::string(1024, 'c'))).size(), 1024u);
 }
 
+// A name that starts with "127." is not loopback: DNS may point it anywhere.
+TEST(LoopbackHosts, OnlyLiteralsOf127Slash8LocalhostAndIpv6Loopback) {
+  for (const char* host : {"127.0.0.1", "127.255.0.9", "localhost", "[::1]", "::1"})
+    EXPECT_TRUE(isLoopbackHost(host)) << host;
+  for (const char* host : {"127.0.0.1.evil.example", "127.evil.example", "127.0.0.256", "127.0.0",
+                           "127.0.0.1.", "127.0.0.-1", "127.0.0.+1", "127.0.0.0001", "127..0.1",
+                           "0.0.0.0", "128.0.0.1", "evil.example", "localhost.evil.example", ""})
+    EXPECT_FALSE(isLoopbackHost(host)) << host;
+}
+
 }  // namespace
 }  // namespace reach::rpc

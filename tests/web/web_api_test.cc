@@ -338,6 +338,71 @@ TEST(WebCrossSite, ABodyMustBeDeclaredJson) {
   expectHas(w.refused("/api/runs/none/stop", {}, "", "", 404), "no run");
 }
 
+// DNS rebinding: evil.example made to resolve to 127.0.0.1 is same-origin with reach-web, so
+// its Origin matches the Host; the Host is what gives it away, for a GET as for a POST.
+TEST(WebCrossSite, OnLoopbackARequestNamingAnotherHostIsRefusedEvenAGet) {
+  OpenWeb w("reach_web_foreign_host");
+  const std::string port = std::to_string(w.web->port());
+  for (const std::string& host : std::vector<std::string>{
+           "evil.example:" + port, "evil.example", "127.0.0.1.evil.example:" + port,
+           "localhost.evil.example:" + port, "127.0.0.1:" + port + "@evil.example", "::1", ""}) {
+    const httplib::Headers page{{"Host", host}, {"Origin", "http://" + host}};
+    for (const char* path : {"/api/runs", "/api/health", "/", "/static/app.js"}) {
+      const auto res = w.http->Get(path, page);
+      ASSERT_TRUE(res);
+      EXPECT_EQ(res->status, 403) << host << path;
+      const std::string e = json::parse(res->body).value("error", "(no error)");
+      expectHas(e, "Host '" + host + "' is not a loopback name");
+      expectHas(e, "answers only to loopback names");
+      expectHas(e, "--listen on that address, --allow-remote and --token-file");
+    }
+    expectHas(w.refused("/api/runs", page, kStartEvil, "application/json", 403),
+              "is not a loopback name");
+    expectHas(w.refused("/api/runs/r/stop", page, "", "", 403), "is not a loopback name");
+  }
+  const auto twice =
+      w.http->Get("/api/runs", {{"Host", "127.0.0.1:" + port}, {"Host", "evil.example:" + port}});
+  ASSERT_TRUE(twice);
+  EXPECT_EQ(twice->status, 403) << twice->body;
+  EXPECT_TRUE(w.startedNothing());
+}
+
+TEST(WebCrossSite, OnLoopbackEveryLoopbackNameWithOrWithoutAPortIsServed) {
+  OpenWeb w("reach_web_loopback_hosts");
+  const std::string port = std::to_string(w.web->port());
+  for (const std::string name :
+       {"localhost", "127.0.0.1", "[::1]", "127.3.2.1", "app.localhost", "LocalHost"}) {
+    for (const std::string& host : {name + ":" + port, name}) {
+      const auto runs = w.http->Get("/api/runs", {{"Host", host}});
+      ASSERT_TRUE(runs);
+      EXPECT_EQ(runs->status, 200) << host << ": " << runs->body;
+      // The page's own POST (its Origin is the Host) reaches the route.
+      expectHas(w.refused("/api/runs", {{"Host", host}, {"Origin", "http://" + host}},
+                          R"({"config": "no_such_config"})", "application/json", 404),
+                "no experiment config");
+    }
+  }
+}
+
+// Listening on the network needs a token, and a name other than loopback is then expected.
+TEST(WebSecurity, OffLoopbackTheHostIsNotChecked) {
+  const fs::path runs = fs::temp_directory_path() / "reach_web_remote_host";
+  fs::remove_all(runs);
+  writeFile(runs / "token", "0123456789abcdef0123456789abcdef\n");
+  WebOptions o = loopbackOptions(runs);
+  o.listen = "0.0.0.0:0";
+  o.allow_remote = o.insecure = true;
+  o.token_file = (runs / "token").string();
+  auto web = WebServer::start(o);
+  httplib::Client c("127.0.0.1", web->port());
+  const httplib::Headers remote{{"Host", "reach.example:" + std::to_string(web->port())},
+                                {"Authorization", "Bearer 0123456789abcdef0123456789abcdef"}};
+  const auto res = c.Get("/api/runs", remote);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(c.Get("/api/runs", {{"Host", "reach.example"}})->status, 401);
+}
+
 TEST(WebSecurity, OnlyLoopbackUnlessAllowedAndThenOnlyWithATokenAndTls) {
   const fs::path runs = fs::temp_directory_path() / "reach_web_security";
   const auto refused = [&](WebOptions o, const std::string& words) {
@@ -379,6 +444,11 @@ TEST(WebSecurity, ATokenIsNeededForEveryRequestAndTheLinkSetsTheCookie) {
   EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
   EXPECT_EQ(c.Get("/api/runs", {{"Cookie", cookie.substr(0, cookie.find(';'))}})->status, 200);
   EXPECT_EQ(c.Get("/static/app.js")->status, 401);  // the page's files too
+  // On loopback, the link does not set the cookie for a page of another name.
+  const auto rebound =
+      c.Get("/?token=0123456789abcdef0123456789abcdef", {{"Host", "evil.example"}});
+  EXPECT_EQ(rebound->status, 403);
+  EXPECT_FALSE(rebound->has_header("Set-Cookie"));
 }
 
 }  // namespace

@@ -4,9 +4,14 @@
 // changes state is therefore taken only from reach-web's own page or from a client that is
 // not a browser: browsers send Origin (and Sec-Fetch-Site) with every POST, and cannot send a
 // cross-site application/json body without a preflight that reach-web never answers.
+//
+// DNS rebinding: a page whose own name is made to resolve to 127.0.0.1 is same-origin with a
+// loopback reach-web, and may read it as well as post to it; but its requests name that page's
+// host in Host. On loopback, every request must therefore name a loopback host.
 #include <algorithm>
 #include <cctype>
 
+#include "reach/common/rpc_security.h"
 #include "web_app.h"
 
 namespace reach::web {
@@ -67,7 +72,38 @@ std::optional<Refusal> foreignOrigin(const httplib::Request& req) {
                           "sends no Origin header (curl, a script)"};
 }
 
+// "localhost:8080" -> "localhost", "[::1]:8080" -> "[::1]": the Host without its port.
+std::string withoutPort(const std::string& host) {
+  const auto colon = host.rfind(':');
+  if (colon == std::string::npos) return host;
+  const auto port = host.begin() + static_cast<std::ptrdiff_t>(colon) + 1;
+  if (!std::all_of(port, host.end(), [](unsigned char c) { return std::isdigit(c); })) return host;
+  return host.substr(0, colon);
+}
+
+// 127.0.0.0/8 literals, [::1], localhost and its subdomains (which browsers resolve to loopback
+// themselves).
+bool isLoopbackName(const std::string& name) {
+  if (rpc::isLoopbackHost(name)) return true;
+  return name.size() > 10 && name.ends_with(".localhost") &&
+         name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789.-") == std::string::npos;
+}
+
 }  // namespace
+
+std::optional<Refusal> foreignHostRefusal(const httplib::Request& req) {
+  const std::string host = lowered(trimmed(req.get_header_value("Host")));
+  if (req.get_header_value_count("Host") == 1 && isLoopbackName(withoutPort(host)))
+    return std::nullopt;
+  return Refusal{
+      403, "Host " + shownHeader(host) +
+               " is not a loopback name (127.0.0.1, [::1], localhost): reach-web listens on "
+               "loopback and then answers only to loopback names, so that a page whose name "
+               "resolves to 127.0.0.1 (DNS rebinding) cannot use it. Open it as "
+               "http://127.0.0.1:PORT/, or to reach it by another name or from another machine "
+               "start it with --listen on that address, --allow-remote and --token-file (with "
+               "--tls-cert/--tls-key, or --insecure)"};
+}
 
 std::optional<Refusal> crossSiteRefusal(const httplib::Request& req) {
   if (!changesState(req.method)) return std::nullopt;

@@ -44,6 +44,10 @@ struct Refusal {
   int status;
   std::string message;
 };
+// DNS rebinding (request_origin.cc), for a reach-web that listens on loopback: 403 unless the
+// request has one Host header and it names a loopback host (127.0.0.0/8, [::1], localhost or
+// *.localhost, with any port or none).
+std::optional<Refusal> foreignHostRefusal(const httplib::Request& req);
 // Cross-site request forgery (request_origin.cc): a POST, PUT, DELETE or PATCH is refused
 // with 403 when its Origin is not the Host it was sent to (`null` included) or its
 // Sec-Fetch-Site is cross-site, and with 415 when its body (or declared Content-Type) is not

@@ -68,11 +68,20 @@ void refuse(const httplib::Request& req, httplib::Response& res, int status,
   sendError(res, status, message);
 }
 
-// With a token, a request carries it as a bearer header or cookie (/?token= sets the cookie);
-// cross-site requests that would change state, unserved methods and long paths are refused.
-httplib::Server::HandlerResponse preRouting(const std::string& token, const httplib::Request& req,
-                                            httplib::Response& res) {
+// Answers the refusal, if there is one; true when it did.
+bool refused(const std::optional<Refusal>& refusal, const httplib::Request& req,
+             httplib::Response& res) {
+  if (refusal) refuse(req, res, refusal->status, refusal->message);
+  return refusal.has_value();
+}
+
+// On loopback, a request must name a loopback Host (DNS rebinding). With a token, a request
+// carries it as a bearer header or cookie (/?token= sets the cookie); cross-site requests that
+// would change state, unserved methods and long paths are refused.
+httplib::Server::HandlerResponse preRouting(const std::string& token, bool loopback,
+                                            const httplib::Request& req, httplib::Response& res) {
   using R = httplib::Server::HandlerResponse;
+  if (loopback && refused(foreignHostRefusal(req), req, res)) return R::Handled;
   if (!token.empty() && !hasToken(req, token)) {
     if (req.path == "/" && req.has_param("token") &&
         rpc::constantTimeEqual(req.get_param_value("token"), token)) {
@@ -84,10 +93,7 @@ httplib::Server::HandlerResponse preRouting(const std::string& token, const http
            "a token is required: open /?token=<token> or send Authorization: Bearer");
     return R::Handled;
   }
-  if (const auto refusal = crossSiteRefusal(req)) {
-    refuse(req, res, refusal->status, refusal->message);
-    return R::Handled;
-  }
+  if (refused(crossSiteRefusal(req), req, res)) return R::Handled;
   if (!servedMethod(req.method)) {
     refuse(req, res, 404, "no such page: " + req.path);
     return R::Handled;
@@ -164,8 +170,9 @@ WebRoutes::~WebRoutes() = default;
 
 void WebRoutes::install(httplib::Server& s, const std::string& token) {
   s.set_payload_max_length(kMaxBodyBytes);  // a Content-Length over it is not even read
-  s.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
-    return preRouting(token, req, res);
+  const bool loopback = rpc::isLoopbackHost(rpc::splitListen(app_->options.listen).host);
+  s.set_pre_routing_handler([token, loopback](const httplib::Request& req, httplib::Response& res) {
+    return preRouting(token, loopback, req, res);
   });
   mountFiles(s, app_->source_root);
   addApiRoutes(s, *app_);

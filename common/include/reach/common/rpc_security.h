@@ -35,7 +35,8 @@ std::string readSecretFile(const std::string& path, std::string_view option);
 // characters other than printable ASCII without spaces (the HTTP/2 header value).
 std::string loadToken(const std::string& token_file);
 
-// True for localhost, 127.0.0.0/8 and ::1: the addresses a server may listen on by default.
+// True for localhost, 127.0.0.0/8 as a dotted-quad literal (not a name such as
+// 127.0.0.1.example.com) and ::1 ([::1]): the addresses a server may listen on by default.
 bool isLoopbackHost(std::string_view host);
 
 // A --listen value split at its last colon ("[::1]:50051" keeps the brackets in host).

@@ -18,8 +18,9 @@ class WebRoutes {
   // The runs folder, the reach-server client and the trainer processes of the options.
   explicit WebRoutes(const WebOptions& options);
   ~WebRoutes();
-  // Every route onto s; with a token, every request must carry it. Throws std::runtime_error
-  // when the page's files are missing.
+  // Every route onto s; with a token, every request must carry it, and when the options'
+  // --listen is loopback, a loopback Host. Throws std::runtime_error when the page's files
+  // are missing.
   void install(httplib::Server& s, const std::string& token);
 
  private:
