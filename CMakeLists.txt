@@ -11,6 +11,10 @@ endif()
 
 option(REACH_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(REACH_BUILD_TESTS "Build the tests" ON)
+include(CMakeDependentOption)
+cmake_dependent_option(REACH_BUILD_PYTHON_TESTS
+  "Register the tests of the Python package (python/tests, pytest; skipped with a warning without their packages)"
+  ON "REACH_BUILD_TESTS" OFF)
 option(REACH_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -73,6 +77,9 @@ if(REACH_BUILD_TESTS)
   include(GoogleTest)
   enable_testing()
   add_subdirectory(tests)
+  if(REACH_BUILD_PYTHON_TESTS)
+    add_subdirectory(python)
+  endif()
 endif()
 if(REACH_BUILD_BENCH)
   find_package(benchmark REQUIRED)

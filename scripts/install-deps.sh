@@ -2,6 +2,13 @@
 # Installs every Debian package Reach needs to build, test and run (idempotent).
 # Used by the README, .ci/run and the Dockerfiles. Run as root (or with sudo).
 # --browser also installs what the browser tests of reach-web need (Chromium, Node.js).
+# --python also installs what the tests of the Python package need (python/tests): gRPC,
+# protobuf, NumPy and pytest for reach_env; torch, cloudpickle, pandas and matplotlib for
+# stable-baselines3 (its logger imports pandas and matplotlib whenever SAC is imported), and
+# OpenBLAS for torch's matrix products. Debian 12 has no gymnasium or stable-baselines3: pip
+# install them, or put their source trees on PYTHONPATH (python/CMakeLists.txt finds them in
+# ../shared/python).
+# Usage: install-deps.sh [--browser] [--python]
 set -euo pipefail
 
 BUILD_PACKAGES=(
@@ -13,10 +20,23 @@ BUILD_PACKAGES=(
   libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   libcpp-httplib-dev libssl-dev
 )
-if [ "${1:-}" = "--browser" ]; then
-  BUILD_PACKAGES+=(chromium)
-  command -v npm >/dev/null || BUILD_PACKAGES+=(nodejs npm)
-fi
+for option in "$@"; do
+  case "$option" in
+    --browser)
+      BUILD_PACKAGES+=(chromium)
+      command -v npm >/dev/null || BUILD_PACKAGES+=(nodejs npm)
+      ;;
+    --python)
+      BUILD_PACKAGES+=(python3 python3-grpcio python3-protobuf python3-numpy python3-pytest
+                       python3-torch python3-cloudpickle python3-pandas python3-matplotlib
+                       libopenblas0-pthread)
+      ;;
+    *)
+      echo "usage: install-deps.sh [--browser] [--python]" >&2
+      exit 2
+      ;;
+  esac
+done
 
 missing=()
 for p in "${BUILD_PACKAGES[@]}"; do

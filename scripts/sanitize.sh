@@ -52,9 +52,12 @@ build="${1:-$root/build-$kind}"
 "$root/scripts/install-deps.sh"
 # The sanitizer itself, with these options, must report a planted bug.
 "$root/scripts/sanitizers/self_check.sh" "$kind"
-# -O1 -g1: reports with line numbers at a build time that fits CI on 2 cores.
+# -O1 -g1: reports with line numbers at a build time that fits CI on 2 cores. No Python tests:
+# they check the Python package, whose code no sanitizer sees; the server's RPCs they call are
+# the ones service_test covers here, and their deadlines and learning budget assume a Release
+# server.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREACH_WERROR=ON \
-  -DREACH_BUILD_BENCH=OFF -DREACH_SANITIZE="$sanitize" \
+  -DREACH_BUILD_BENCH=OFF -DREACH_BUILD_PYTHON_TESTS=OFF -DREACH_SANITIZE="$sanitize" \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1"
 cmake --build "$build" -j "${REACH_JOBS:-$(nproc)}" "${targets[@]}"
 if [ "$kind" = asan ]; then

@@ -31,10 +31,11 @@ def find_reach_server(binary: str | os.PathLike[str] | None = None) -> str:
     for c in candidates:
         if c and Path(c).is_file() and os.access(c, os.X_OK):
             return c
+    env_bin = os.environ.get("REACH_SERVER_BIN")
+    where = f"$REACH_SERVER_BIN={env_bin!r} is not an executable file" if env_bin else "$REACH_SERVER_BIN is unset"
     raise FileNotFoundError(
-        "no reach-server found: not in $REACH_SERVER_BIN, not at "
-        f"{_SOURCE_BUILD} and not on PATH; build it (scripts/setup.sh build reach-server) "
-        "or pass binary="
+        f"no reach-server found: {where}, not at {_SOURCE_BUILD} and not on PATH; build it "
+        "(scripts/setup.sh build reach-server) or pass binary="
     )
 
 
@@ -141,6 +142,8 @@ class LocalServer:
         self.stop()
 
     def __del__(self) -> None:
-        if self._process is not None and self._process.poll() is None:
+        # getattr: __init__ may have raised (no binary, bad threads) before _process was set.
+        process = getattr(self, "_process", None)
+        if process is not None and process.poll() is None:
             self.stop(grace_s=1.0)
 
