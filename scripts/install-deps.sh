@@ -29,7 +29,7 @@ for option in "$@"; do
     --python)
       BUILD_PACKAGES+=(python3 python3-grpcio python3-protobuf python3-numpy python3-pytest
                        python3-torch python3-cloudpickle python3-pandas python3-matplotlib
-                       libopenblas0-pthread)
+                       libopenblas0-pthread python3-pip python3-setuptools python3-wheel)
       ;;
     *)
       echo "usage: install-deps.sh [--browser] [--python]" >&2

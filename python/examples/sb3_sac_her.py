@@ -4,8 +4,9 @@
 All six joints (A3), sparse reward, fixed entropy coefficient 0.007, learning rate 3e-4,
 batch 64, 256 x 256 networks, HER (future, 4 relabels), 18000 one-step episodes and the SB3
 runs' curriculum (15 successes in a row lower the threshold, 0.20 m down to 0.02 m). The
-episodes are collected from 16 sessions in one BatchStep call per step, with 16 gradient
-steps per call: one update per episode, as the single-session reference run.
+episodes are collected from 16 sessions in one BatchStep call per step, with 24 gradient
+steps per call: 1.5 updates per episode (the single-session reference run made one, which
+gives 0.034 m here; two give 0.023 m but need more than 193 s; docs/python.md).
 Then evaluated on reach-agent eval's 500 held-out targets (deterministic actions), the
 targets of the README's results table.
 
@@ -24,12 +25,11 @@ from typing import Any
 
 import numpy as np
 import torch
-from stable_baselines3 import SAC, HerReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 
 import reach_env
 from reach_env.evaluation import DEFAULT_EVAL_SEED, evaluate
-from reach_env.sb3 import ReachSb3VecEnv
+from reach_env.sb3 import PAPER_BEST_ROW, ReachSb3VecEnv, sac_her
 
 
 class Progress(BaseCallback):
@@ -65,21 +65,13 @@ def train(args: argparse.Namespace, server: str) -> dict[str, Any]:
         num_envs=args.num_envs, server=server, action_space="A3", reward_type="sparse", curriculum=curriculum
     )
     env.seed(args.seed)
-    model = SAC(
-        "MultiInputPolicy",
+    model = sac_her(
         env,
-        replay_buffer_class=HerReplayBuffer,
-        replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
-        learning_rate=3e-4,
-        buffer_size=20000,
-        batch_size=64,
-        ent_coef=0.007,
+        args.seed,
+        **PAPER_BEST_ROW,
         learning_starts=args.num_envs * 16,
         train_freq=1,
-        gradient_steps=args.num_envs,
-        policy_kwargs={"net_arch": [256, 256]},
-        seed=args.seed,
-        device="cpu",
+        gradient_steps=round(args.num_envs * args.updates_per_episode),
     )
     start = time.monotonic()
     model.learn(total_timesteps=args.episodes, callback=Progress(env))
@@ -98,6 +90,7 @@ def train(args: argparse.Namespace, server: str) -> dict[str, Any]:
         episodes_per_s=round(model.num_timesteps / seconds, 1),
         final_threshold_m=round(threshold, 4),
         num_envs=args.num_envs,
+        updates_per_episode=args.updates_per_episode,
         torch_threads=torch.get_num_threads(),
     )
     return result
@@ -109,6 +102,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=18000)
     parser.add_argument("--num-envs", type=int, default=16)
+    parser.add_argument("--updates-per-episode", type=float, default=1.5, help="gradient steps per episode")
     parser.add_argument("--eval-episodes", type=int, default=500)
     parser.add_argument("--eval-seed", type=int, default=DEFAULT_EVAL_SEED, help="reach-agent eval's targets")
     parser.add_argument("--threads", type=int, default=1, help="torch threads (the server takes the other cores)")

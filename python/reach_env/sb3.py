@@ -9,9 +9,34 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from stable_baselines3 import SAC, HerReplayBuffer
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from reach_env.vector_env import ReachVectorEnv
+
+
+# The paper's best row (SAC on all six joints, sparse reward, HER): its hyperparameters.
+PAPER_BEST_ROW: dict[str, Any] = {
+    "learning_rate": 3e-4,
+    "buffer_size": 20000,
+    "batch_size": 64,
+    "ent_coef": 0.007,
+    "policy_kwargs": {"net_arch": [256, 256]},
+}
+
+
+def sac_her(env: VecEnv, seed: int, **hyperparameters: Any) -> SAC:
+    """SB3 SAC with HER (future goals, 4 relabels per transition) on the dict observations
+    of ``env``, on the CPU; ``hyperparameters`` go to SAC (e.g. ``**PAPER_BEST_ROW``)."""
+    return SAC(
+        "MultiInputPolicy",
+        env,
+        replay_buffer_class=HerReplayBuffer,
+        replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+        seed=seed,
+        device="cpu",
+        **hyperparameters,
+    )
 
 
 class ReachSb3VecEnv(VecEnv):

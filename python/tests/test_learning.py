@@ -7,10 +7,9 @@ import time
 
 import numpy as np
 import torch
-from stable_baselines3 import SAC, HerReplayBuffer
 
 from reach_env import ReachEnv
-from reach_env.sb3 import ReachSb3VecEnv
+from reach_env.sb3 import ReachSb3VecEnv, sac_her
 
 EPISODES = 4000
 HELD_OUT_SEED = 987_654  # training lanes get seeds 0..7
@@ -42,19 +41,15 @@ def test_sac_her_learns_to_reach(address: str) -> None:
     venv = ReachSb3VecEnv(num_envs=8, server=address, action_space="A1", reward_type="sparse", threshold=THRESHOLD)
     try:
         venv.seed(0)
-        model = SAC(
-            "MultiInputPolicy",
+        model = sac_her(
             venv,
-            replay_buffer_class=HerReplayBuffer,
-            replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+            0,
             learning_rate=1e-3,
             learning_starts=400,
             batch_size=256,
             gamma=0.0,  # one-step episodes: nothing to bootstrap
             gradient_steps=6,
             policy_kwargs={"net_arch": [64, 64]},
-            seed=0,
-            device="cpu",
         )
         t0 = time.monotonic()
         model.learn(EPISODES)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from stable_baselines3 import SAC, HerReplayBuffer
+from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.env_checker import check_env
 
 from reach_env import ReachEnv, ReachVectorEnv
-from reach_env.sb3 import ReachSb3VecEnv
+from reach_env.sb3 import ReachSb3VecEnv, sac_her
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"pixels": True, "pixel_size": (48, 48)}, {"max_tries": 3}, {"action_space": "A1"}])
@@ -83,17 +83,8 @@ def test_step_infos_have_terminal_observations(address: str) -> None:
 def test_sac_with_her_learns_200_steps(address: str) -> None:
     venv = ReachSb3VecEnv(num_envs=4, server=address, action_space="A3", threshold=0.1)
     try:
-        model = SAC(
-            "MultiInputPolicy",
-            venv,
-            replay_buffer_class=HerReplayBuffer,
-            replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
-            learning_starts=100,
-            batch_size=64,
-            policy_kwargs={"net_arch": [32, 32]},
-            seed=0,
-            device="cpu",
-        )
+        model = sac_her(venv, 0, learning_starts=100, batch_size=64, policy_kwargs={"net_arch": [32, 32]})
+        assert isinstance(model.replay_buffer, HerReplayBuffer)
         model.learn(200)
         assert model.num_timesteps >= 200
         assert model.replay_buffer.size() * venv.num_envs >= 200
