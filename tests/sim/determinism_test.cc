@@ -33,23 +33,36 @@ TEST(Determinism, SameSeedSameObservations) {
   EXPECT_NE(run(7, false), run(8, false));
 }
 
-// reset clears cached contacts and the solver, so an episode does not depend on the ones
-// before it (same explicit target, same action, different histories).
+// reset clears cached contacts and the solver and restores the cylinder's whole state (its
+// world inertia included), so an episode does not depend on the ones before it (same explicit
+// target, same action, different histories), with the ghost marker and with a physical
+// cylinder that earlier episodes pushed and tipped.
 TEST(Determinism, EpisodeIndependentOfHistory) {
   const std::vector<double> q = {0.3, -1.2, 1.6, 0.2, 0.9, -0.4};  // ends on the table
   const ResetSpec spec{.mode = TargetMode::kExplicit, .target = Eigen::Vector3d(0.3, 0.1, 0)};
-  auto fresh = makeWorld(1);
-  fresh->reset(spec);
-  const auto expected = fresh->execute(q, TargetKind::kAbsolute).observation;
-  auto used = makeWorld(2);
-  for (int ep = 0; ep < 3; ++ep) {
-    used->reset({});
-    used->execute(std::vector<double>{-0.5, -1.0, 2.0, 0.5, 1.0, 1.0}, TargetKind::kAbsolute);
+  const auto a3 = *findActionSpace("A3");
+  for (const bool physical : {false, true}) {
+    SCOPED_TRACE(physical ? "physical cylinder" : "ghost marker");
+    SessionOptions o;
+    o.physical_cylinder = physical;
+    auto fresh = makeWorld(1, o);
+    fresh->reset(spec);
+    const auto expected = fresh->execute(q, TargetKind::kAbsolute).observation;
+    auto used = makeWorld(2, o);
+    Rng rng(5);
+    for (int ep = 0; ep < 20; ++ep) {
+      used->reset({});
+      std::vector<double> h(6);
+      for (int j = 0; j < 6; ++j) h[j] = rng.uniform(a3.low[j], a3.high[j]);
+      used->execute(h, TargetKind::kAbsolute);
+    }
+    used->reset(spec);
+    const auto got = used->execute(q, TargetKind::kAbsolute).observation;
+    EXPECT_EQ(got.flat(), expected.flat());
+    EXPECT_EQ(got.qd, expected.qd);
+    EXPECT_EQ(got.cylinder, expected.cylinder);
+    EXPECT_EQ(got.cylinder_axis, expected.cylinder_axis);
   }
-  used->reset(spec);
-  const auto got = used->execute(q, TargetKind::kAbsolute).observation;
-  EXPECT_EQ(got.flat(), expected.flat());
-  EXPECT_EQ(got.qd, expected.qd);
 }
 
 }  // namespace

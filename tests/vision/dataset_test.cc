@@ -1,4 +1,5 @@
-// Data sets on disk: a round trip, and files that lie give errors naming the file.
+// Data sets on disk: a round trip, files that lie give errors naming the file, and a recording
+// that the same seed repeats label for label.
 #include "reach/vision/dataset.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "frame_recorder.h"
 #include "reach/common/png.h"
+#include "server_process.h"
 
 namespace reach::vision {
 namespace {
@@ -111,6 +114,37 @@ TEST(Dataset, FramesThatDoNotMatchTheirCameraAreRefused) {
   EXPECT_NO_THROW(f.validate());
   f.view.intrinsics.fx = 0;
   EXPECT_THROW(f.validate(), std::invalid_argument);
+}
+
+// Arms at random poses that push and topple a physical cylinder: the two recording threads
+// deal the waves in turn, so each session's history, and with it every episode, repeats.
+TEST(DatasetRecording, TheSameSeedRecordsTheSameLabelsWithAPhysicalCylinder) {
+  testing::ServerProcess server;
+  std::vector<std::vector<FrameLabel>> recordings;
+  for (int r = 0; r < 2; ++r) {
+    RecordOptions o;
+    o.out = freshDir("rec" + std::to_string(r)).string();
+    o.frames = 240;
+    o.background = 0;
+    o.arm = "random";
+    o.cylinder = "physical";
+    o.sessions = 8;
+    o.seed = 4;
+    o.visibility = false;
+    recordDataset(server.address(), {}, o);
+    recordings.push_back(Dataset::open(o.out).labels());
+    fs::remove_all(o.out);
+  }
+  ASSERT_EQ(recordings[0].size(), 240u);
+  int toppled = 0;
+  for (std::size_t i = 0; i < recordings[0].size(); ++i) {
+    const FrameLabel &a = recordings[0][i], &b = recordings[1][i];
+    EXPECT_EQ(a.target, b.target) << "frame " << i;
+    EXPECT_EQ(a.axis, b.axis) << "frame " << i;
+    EXPECT_EQ(a.q, b.q) << "frame " << i;
+    toppled += a.lying;
+  }
+  EXPECT_GT(toppled, 0) << "no arm toppled a cylinder: the test shows nothing about contacts";
 }
 
 }  // namespace

@@ -257,13 +257,21 @@ struct SimWorld::Impl {
   void placeCylinder(const Eigen::Isometry3d& pose) {
     ghost_pose = pose;
     if (!cylinder) return;
+    // Taken out and put back: its broadphase pairs and contact manifolds go, whose order in
+    // Bullet's arrays (and so the solver's) would otherwise carry earlier episodes into this.
+    world.removeRigidBody(cylinder.get());
     cylinder->setWorldTransform(toBt(ghost_pose));
     cylinder->setInterpolationWorldTransform(cylinder->getWorldTransform());
     cylinder->setLinearVelocity(btVector3(0, 0, 0));
     cylinder->setAngularVelocity(btVector3(0, 0, 0));
     cylinder->setInterpolationLinearVelocity(btVector3(0, 0, 0));
     cylinder->setInterpolationAngularVelocity(btVector3(0, 0, 0));
+    cylinder->setPushVelocity(btVector3(0, 0, 0));
+    cylinder->setTurnVelocity(btVector3(0, 0, 0));
     cylinder->clearForces();
+    // setWorldTransform leaves the world inertia of the last episode's final orientation.
+    cylinder->updateInertiaTensor();
+    world.addRigidBody(cylinder.get(), kGroupCylinder, kGroupArm | kGroupMount | kGroupTable);
   }
 
   // The cylinder's pose for a reset: its centre on the table (drawn unless explicit) and,

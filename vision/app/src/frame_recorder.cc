@@ -74,13 +74,17 @@ class Recorder {
     for (int t = 0; t < threads; ++t)
       for (int k = 0; k < per_thread; ++k) ids[t].push_back(createSession(t * per_thread + k));
     recordBackground(ids[0].front());
-    std::atomic<int> next_wave{0}, done{0};
+    std::atomic<int> done{0};
+    std::atomic<bool> failed{false};
     std::exception_ptr failure;
     std::mutex failure_mu;
     const int waves = (o_.frames + per_thread - 1) / per_thread;
+    // Waves are dealt to the threads in turn, not taken as they come: each session then sees
+    // the same episodes in the same order in every recording (a physical cylinder's episode
+    // is only reproducible given the session's history).
     const auto work = [&](int t) {
       try {
-        for (int w; (w = next_wave++) < waves;) {
+        for (int w = t; w < waves && !failed; w += threads) {
           const int first = w * per_thread;
           const int count = std::min(per_thread, o_.frames - first);
           recordWave(ids[t], first, count);
@@ -90,7 +94,7 @@ class Recorder {
       } catch (...) {
         std::lock_guard lock(failure_mu);
         if (!failure) failure = std::current_exception();
-        next_wave = waves;
+        failed = true;
       }
     };
     std::vector<std::thread> pool;
