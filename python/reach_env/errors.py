@@ -64,6 +64,10 @@ _HINTS: dict[grpc.StatusCode, str] = {
         "for TLS check tls_ca, tls_server_name and the client certificate)"
     ),
     grpc.StatusCode.UNAUTHENTICATED: " (pass token= or token_file=, or set REACH_TOKEN)",
+    grpc.StatusCode.NOT_FOUND: (
+        " (the session expired after the server's idle timeout, was closed, or the server "
+        "restarted: reset() starts over in a new session)"
+    ),
     grpc.StatusCode.DEADLINE_EXCEEDED: " (the server is hung or overloaded; raise deadline_s if it is only slow)",
 }
 

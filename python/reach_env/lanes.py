@@ -15,7 +15,7 @@ import numpy as np
 from reach_env import task
 from reach_env._proto import reach_pb2 as pb
 from reach_env.client import ReachClient
-from reach_env.errors import ReachError
+from reach_env.errors import ReachError, ReachNotFound
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ class Lanes:
         w, h = config.frame_size or (0, 0)
         self.frames = np.zeros((n, h, w, 3), dtype=np.uint8) if config.frame_size else None
         self._mode = task.TARGET_MODES[config.target_mode]
-        options = pb.SessionOptions(
+        self._options = pb.SessionOptions(
             physics_rate_hz=config.physics_rate_hz,
             timeout_s=config.sim_timeout_s,
             physical_cylinder=config.physical_cylinder,
@@ -72,11 +72,24 @@ class Lanes:
         self.sessions: list[str] = []
         try:
             for _ in range(n):
-                # Targets come from each reset's own seed; the session seed draws nothing.
-                self.sessions.append(client.create_session(0, options))
+                self.sessions.append(self._new_session())
         except BaseException:
             self.close()
             raise
+
+    def _new_session(self) -> str:
+        # Targets come from each reset's own seed; the session seed draws nothing.
+        return self.client.create_session(0, self._options)
+
+    def _renew(self, lanes: Sequence[int]) -> None:
+        """New sessions for ``lanes`` (the old ones expired while idle, or the server restarted):
+        an episode depends only on its reset, so nothing of the run is lost."""
+        for lane in lanes:
+            try:
+                self.client.close_session(self.sessions[lane])
+            except ReachError:
+                pass
+            self.sessions[lane] = self._new_session()
 
     def _reset_request(self, seed: int | None, target: Sequence[float] | None) -> pb.ResetRequest:
         if target is not None:
@@ -115,7 +128,20 @@ class Lanes:
         seeds: Sequence[int | None],
         targets: Sequence[Sequence[float] | None] | None = None,
     ) -> None:
-        """Starts a new episode in each of ``lanes`` (one call)."""
+        """Starts a new episode in each of ``lanes`` (one call; a second one with new sessions
+        when the server no longer knows a session)."""
+        try:
+            self._reset_once(lanes, seeds, targets)
+        except ReachNotFound:
+            self._renew(lanes)
+            self._reset_once(lanes, seeds, targets)
+
+    def _reset_once(
+        self,
+        lanes: Sequence[int],
+        seeds: Sequence[int | None],
+        targets: Sequence[Sequence[float] | None] | None,
+    ) -> None:
         camera = self._camera()
         items = []
         for k, lane in enumerate(lanes):

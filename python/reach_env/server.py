@@ -25,12 +25,13 @@ def find_reach_server(binary: str | os.PathLike[str] | None = None) -> str:
     if binary is not None:
         path = Path(binary)
         if path.is_file() and os.access(path, os.X_OK):
-            return str(path)
+            return os.path.abspath(path)
         raise FileNotFoundError(f"reach-server binary {os.fspath(binary)!r} does not exist or is not executable")
     candidates = [os.environ.get("REACH_SERVER_BIN"), str(_SOURCE_BUILD), shutil.which("reach-server")]
     for c in candidates:
         if c and Path(c).is_file() and os.access(c, os.X_OK):
-            return c
+            # Absolute: a relative $REACH_SERVER_BIN must not depend on the cwd of later calls.
+            return os.path.abspath(c)
     env_bin = os.environ.get("REACH_SERVER_BIN")
     where = f"$REACH_SERVER_BIN={env_bin!r} is not an executable file" if env_bin else "$REACH_SERVER_BIN is unset"
     raise FileNotFoundError(

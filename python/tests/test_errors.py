@@ -136,6 +136,23 @@ def test_server_killed_mid_run(own_server: reach_env.LocalServer, address: str) 
     assert_server_answers(address)
 
 
+def test_a_session_that_expired_while_idle_is_named_and_reset_starts_over() -> None:
+    with reach_env.LocalServer(args=("--log-level", "warn", "--idle-timeout", "0.3")) as server:
+        env = ReachEnv(server.address, max_tries=2)
+        try:
+            obs, _ = env.reset(seed=3)
+            time.sleep(1.5)  # the server's sweep drops sessions idle for 0.3 s
+            with pytest.raises(reach_env.ReachNotFound, match="idle timeout.*reset\\(\\) starts over"):
+                env.step(np.zeros(6))
+            again, _ = env.reset(seed=3)  # a new session, the same episode
+            for key in obs:
+                np.testing.assert_array_equal(again[key], obs[key])
+            _, _, _, _, info = env.step(np.zeros(6))
+            assert np.isfinite(info["distance"])
+        finally:
+            env.close()
+
+
 def test_plaintext_to_a_non_loopback_address_is_refused() -> None:
     for address in ("10.0.0.11:50051", "sim1.example.org:50051", "[2001:db8::1]:50051"):
         with pytest.raises(ValueError, match=re.escape(f"refusing plaintext to {address}, which is not loopback: give tls_ca")):
