@@ -6,6 +6,7 @@ import os
 import re
 import signal
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,12 +100,31 @@ def test_unreachable_server_is_unavailable_quickly() -> None:
     assert isinstance(e.value, ConnectionError)
 
 
+def _wait_until_stopped(pid: int, timeout_s: float = 5.0) -> bool:
+    """Whether every thread of ``pid`` reached the stopped state ('T') within the time."""
+
+    def stopped() -> bool:
+        tasks = Path(f"/proc/{pid}/task")
+        # The name in parentheses may hold spaces: the state follows the last ')'.
+        return all(t.joinpath("stat").read_text().rsplit(")", 1)[1].split()[0] == "T" for t in tasks.iterdir())
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if stopped():
+            return True
+        time.sleep(0.001)
+    return stopped()
+
+
 def test_hung_server_exceeds_the_deadline(own_server: reach_env.LocalServer, address: str) -> None:
     env = ReachEnv(own_server.address, deadline_s=1.0)
     env.reset(seed=0)
     pid = own_server._process.pid
     os.kill(pid, signal.SIGSTOP)
     try:
+        # kill() returns before the signal is taken: on a loaded machine a running server
+        # thread could still answer the step.
+        assert _wait_until_stopped(pid), "the server did not stop within 5 s"
         t0 = time.monotonic()
         with pytest.raises(reach_env.ReachDeadlineExceeded, match="BatchStep on .*DEADLINE_EXCEEDED.*raise deadline_s") as e:
             env.step(np.zeros(6))

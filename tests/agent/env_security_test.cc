@@ -4,6 +4,8 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -79,10 +81,32 @@ GrpcEnvConfig shortDeadlines(std::vector<std::string> servers, int n) {
   return c;
 }
 
-// SIGCONT on scope exit, so a failed assertion never leaves a stopped server behind.
+// Whether every thread of pid is stopped ('T' in /proc/PID/task/TID/stat).
+bool allThreadsStopped(pid_t pid) {
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator(tasks, ec)) {
+    std::ifstream stat(task.path() / "stat");
+    std::string line;
+    std::getline(stat, line);
+    const auto paren = line.rfind(')');  // the name in parentheses may hold spaces
+    if (paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'T')
+      return false;
+  }
+  return !ec;
+}
+
+// SIGSTOP, and back only once every thread has stopped: kill() returns before the signal is
+// taken, and on a loaded machine a running server thread could still answer a call sent
+// meanwhile. SIGCONT on scope exit, so a failed assertion never leaves a stopped server.
 struct Stopped {
   pid_t pid;
-  explicit Stopped(pid_t p) : pid(p) { ::kill(pid, SIGSTOP); }
+  explicit Stopped(pid_t p) : pid(p) {
+    ::kill(pid, SIGSTOP);
+    const auto deadline = Clock::now() + 5s;
+    while (!allThreadsStopped(pid) && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
+    EXPECT_TRUE(allThreadsStopped(pid)) << "the server did not stop within 5 s";
+  }
   ~Stopped() { ::kill(pid, SIGCONT); }
 };
 
