@@ -5,7 +5,9 @@ target_link_libraries(reach_geometry INTERFACE Eigen3::Eigen)
 
 # Simulation core: URDF, scene, Bullet world. Bullet stays private (pimpl in SimWorld).
 add_library(reach_sim STATIC
+  src/appearance.cc
   src/bullet_shapes.cc
+  src/clutter_bodies.cc
   src/joint_servo.cc
   src/kinematics.cc
   src/robot_model.cc

@@ -1,4 +1,5 @@
 add_executable(sim_test
+  appearance_test.cc
   contacts_test.cc
   determinism_test.cc
   execute_test.cc

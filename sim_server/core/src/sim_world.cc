@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "bullet_shapes.h"
+#include "clutter_bodies.h"
 #include "joint_servo.h"
 #include "reach/common/observation_layout.h"
 #include "reach/common/rng.h"
@@ -29,11 +30,17 @@ constexpr int kGroupArm = 1 << 0;
 constexpr int kGroupMount = 1 << 1;  // links[0] and links[1]
 constexpr int kGroupTable = 1 << 2;
 constexpr int kGroupCylinder = 1 << 3;
+constexpr int kGroupClutter = 1 << 4;
 constexpr int kMountLinks = 2;
 
-enum Role : int { kRoleArm = 1, kRoleMount, kRoleTable, kRoleCylinder };
+enum Role : int { kRoleArm = 1, kRoleMount, kRoleTable, kRoleCylinder, kRoleClutter };
 
-constexpr double kContactDistance = 1e-3;  // m: a manifold point closer than this touches
+// Where the arm cannot go: contacts with these make a stalled joint hold (contact_stall_s).
+bool isObstacle(int role) { return role == kRoleTable || role == kRoleClutter; }
+
+constexpr int kCylinderMask = kGroupArm | kGroupMount | kGroupTable | kGroupClutter;
+constexpr double kClutterClearance = 0.03;  // m between the target and any clutter
+constexpr double kContactDistance = 1e-3;   // m: a manifold point closer than this touches
 constexpr double kMovedDistance = 5e-3;
 constexpr double kToppledAngle = 30.0 * std::numbers::pi / 180.0;
 
@@ -75,6 +82,7 @@ SessionOptions resolveOptions(const SceneConfig& scene, const SessionOptions& re
     o.default_target_mode = TargetMode::kWholeTable;
   if (o.default_target_mode == TargetMode::kExplicit)
     invalid("default_target_mode cannot be explicit: an explicit target is given per reset");
+  validateRanges(o.appearance.ranges);
   return o;
 }
 
@@ -98,6 +106,14 @@ struct SimWorld::Impl {
   std::unique_ptr<JointServo> servo;
   std::unique_ptr<btRigidBody> table;
   std::unique_ptr<btRigidBody> cylinder;  // only with physical_cylinder
+  ClutterBodies clutter{world, kGroupClutter, kGroupArm | kGroupCylinder, kRoleClutter};
+
+  // Appearance: its own stream, so that the targets do not depend on it.
+  Rng appearance_rng;
+  Appearance appearance;
+  std::vector<ClutterObject> session_clutter;  // shapes of the session's draw, unplaced
+  std::uint64_t frame_seed = 0;
+  std::uint64_t frame_index = 0;
 
   std::vector<Eigen::Vector3d> com;  // per model link: COM in the link frame (Bullet frame origin)
   Eigen::Vector3d tool_in_com = Eigen::Vector3d::Zero();
@@ -120,7 +136,17 @@ struct SimWorld::Impl {
 
   Impl(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SceneConfig> s,
        const SessionOptions& o, std::uint64_t seed)
-      : model(std::move(m)), scene(std::move(s)), options(resolveOptions(*scene, o)), rng(seed) {
+      : model(std::move(m)),
+        scene(std::move(s)),
+        options(resolveOptions(*scene, o)),
+        rng(seed),
+        appearance_rng(Rng::derived(seed, kAppearanceStream)),
+        appearance(neutralAppearance(*scene)) {
+    if (options.appearance.enabled()) {
+      appearance = drawAppearance(options.appearance.ranges, *scene, appearance_rng);
+      session_clutter = appearance.clutter;
+      appearance.clutter.clear();  // placed at the first reset, away from its target
+    }
     dt = 1.0 / options.physics_rate_hz;
     max_steps = std::max(1L, std::lround(options.timeout_s * options.physics_rate_hz));
     world.setGravity(btVector3(0, 0, -scene->physics.gravity));
@@ -150,8 +176,9 @@ struct SimWorld::Impl {
     col->setCollisionShape(shape);
     const bool mount = index < kMountLinks;
     col->setUserIndex(mount ? kRoleMount : kRoleArm);
-    world.addCollisionObject(col.get(), mount ? kGroupMount : kGroupArm,
-                             mount ? kGroupCylinder : (kGroupTable | kGroupCylinder));
+    world.addCollisionObject(
+        col.get(), mount ? kGroupMount : kGroupArm,
+        mount ? kGroupCylinder : (kGroupTable | kGroupCylinder | kGroupClutter));
     colliders.push_back(std::move(col));
     return colliders.back().get();
   }
@@ -224,7 +251,7 @@ struct SimWorld::Impl {
     cylinder = std::make_unique<btRigidBody>(info);
     cylinder->setUserIndex(kRoleCylinder);
     cylinder->setActivationState(DISABLE_DEACTIVATION);
-    world.addRigidBody(cylinder.get(), kGroupCylinder, kGroupArm | kGroupMount | kGroupTable);
+    world.addRigidBody(cylinder.get(), kGroupCylinder, kCylinderMask);
   }
 
   void syncArmTransforms() {
@@ -271,7 +298,28 @@ struct SimWorld::Impl {
     cylinder->clearForces();
     // setWorldTransform leaves the world inertia of the last episode's final orientation.
     cylinder->updateInertiaTensor();
-    world.addRigidBody(cylinder.get(), kGroupCylinder, kGroupArm | kGroupMount | kGroupTable);
+    world.addRigidBody(cylinder.get(), kGroupCylinder, kCylinderMask);
+  }
+
+  // A new draw (redraw_per_reset) or the session's, and the clutter placed anew clear of the
+  // target; from the reset's seed when it has one.
+  void redrawAppearance(const ResetSpec& spec, const Eigen::Isometry3d& target_pose) {
+    const AppearanceOptions& a = options.appearance;
+    if (!a.enabled()) return;
+    Rng draw =
+        spec.seed ? Rng::derived(*spec.seed, kAppearanceResetStream) : Rng(appearance_rng.next());
+    if (a.redraw_per_reset) {
+      appearance = drawAppearance(a.ranges, *scene, draw);
+    } else {
+      appearance.clutter = session_clutter;
+    }
+    const CylinderConfig& c = scene->cylinder;
+    const bool lying = spec.placement == CylinderPlacement::kOnSide;
+    const double clearance = (lying ? 0.5 * c.length : c.radius) + kClutterClearance;
+    placeClutter(appearance, *scene, target_pose.translation().head<2>(), clearance, draw);
+    clutter.rebuild(appearance.clutter);
+    frame_seed = draw.next();
+    frame_index = 0;
   }
 
   // The cylinder's pose for a reset: its centre on the table (drawn unless explicit) and,
@@ -320,6 +368,7 @@ struct SimWorld::Impl {
     arm->clearConstraintForces();
     syncArmTransforms();
     target = new_pose.translation();
+    redrawAppearance(spec, new_pose);
     placeCylinder(new_pose);
     // Cached contact points carry warm-start impulses from the previous episode.
     for (int i = 0; i < dispatcher.getNumManifolds(); ++i)
@@ -340,7 +389,7 @@ struct SimWorld::Impl {
     for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
       const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
       const int a = m->getBody0()->getUserIndex(), b = m->getBody1()->getUserIndex();
-      if (!((a == kRoleArm && b == kRoleTable) || (a == kRoleTable && b == kRoleArm))) continue;
+      if (!((a == kRoleArm && isObstacle(b)) || (isObstacle(a) && b == kRoleArm))) continue;
       near_table |= m->getNumContacts() > 0;
       for (int k = 0; k < m->getNumContacts(); ++k)
         touching |= m->getContactPoint(k).getDistance() < kContactDistance;
@@ -409,7 +458,7 @@ struct SimWorld::Impl {
 
   void detectContacts() {
     world.performDiscreteCollisionDetection();  // the final state, not the last step's start
-    contacts.arm_table = contacts.arm_cylinder = false;
+    contacts.arm_table = contacts.arm_cylinder = contacts.arm_clutter = false;
     for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
       const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
       bool touching = false;
@@ -420,6 +469,7 @@ struct SimWorld::Impl {
       auto pair = [&](int x, int y) { return (a == x && b == y) || (a == y && b == x); };
       contacts.arm_table |= pair(kRoleArm, kRoleTable);
       contacts.arm_cylinder |= pair(kRoleArm, kRoleCylinder) || pair(kRoleMount, kRoleCylinder);
+      contacts.arm_clutter |= pair(kRoleArm, kRoleClutter);
     }
     if (cylinder) {
       const Eigen::Isometry3d pose = cylinderPose();
@@ -508,7 +558,8 @@ int SimWorld::trajectoryInterval(double rate_hz) const { return impl_->samplingI
 
 void SimWorld::visualShapes(std::vector<PosedShape>& out, bool with_target) const {
   const Impl& w = *impl_;
-  std::size_t count = with_target ? 2 : 1;  // table, cylinder
+  const Appearance& a = w.appearance;
+  std::size_t count = (with_target ? 2 : 1) + a.clutter.size();  // table, cylinder, clutter
   for (const auto& l : w.model->links) count += l.visuals.size();
   out.resize(count);
   std::size_t k = 0;
@@ -516,6 +567,7 @@ void SimWorld::visualShapes(std::vector<PosedShape>& out, bool with_target) cons
     const Eigen::Isometry3d frame = w.linkFrame(l);
     for (const Shape& s : w.model->links[l].visuals) {
       out[k].shape = s;
+      if (a.arm_value != 1.0f) out[k].shape.rgba = shiftHsv(s.rgba, 0.0, 1.0, a.arm_value);
       out[k++].pose = frame * s.origin;
     }
   }
@@ -523,15 +575,26 @@ void SimWorld::visualShapes(std::vector<PosedShape>& out, bool with_target) cons
   out[k].shape = Shape{};
   out[k].shape.type = Shape::Type::kBox;
   out[k].shape.size = t.size;
-  out[k].shape.rgba = t.rgba;
+  out[k].shape.rgba = a.table_rgba;
+  out[k].shape.texture = a.table_texture;
   out[k++].pose = translation(t.centre);
+  for (const ClutterObject& o : a.clutter) {
+    out[k].shape = o.shape;
+    out[k++].pose = o.pose;
+  }
   if (!with_target) return;
   const CylinderConfig& c = w.scene->cylinder;
   out[k].shape = Shape{};
   out[k].shape.type = Shape::Type::kCylinder;
   out[k].shape.size = Eigen::Vector3d(c.radius, c.length, 0.0);
-  out[k].shape.rgba = c.rgba;
+  out[k].shape.rgba = a.cylinder_rgba;
   out[k].pose = w.cylinderPose();
+}
+
+const Appearance& SimWorld::appearance() const { return impl_->appearance; }
+
+std::uint64_t SimWorld::nextFrameSeed() {
+  return Rng::derived(impl_->frame_seed, impl_->frame_index++).next();
 }
 
 bool SimWorld::hasReset() const { return impl_->has_reset; }

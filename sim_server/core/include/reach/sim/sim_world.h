@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "reach/sim/appearance.h"
 #include "reach/sim/geometry.h"
 #include "reach/sim/robot_model.h"
 #include "reach/sim/scene_config.h"
@@ -27,6 +28,7 @@ struct SessionOptions {
   double timeout_s = 0.0;        // 0: scene default
   bool physical_cylinder = false;
   TargetMode default_target_mode = TargetMode::kWholeTable;
+  AppearanceOptions appearance;  // off by default: frames as they always were
 };
 
 struct Contacts {
@@ -34,6 +36,7 @@ struct Contacts {
   bool arm_cylinder = false;
   bool cylinder_moved = false;    // > 5 mm from where it was placed at reset
   bool cylinder_toppled = false;  // axis > 30 deg from vertical
+  bool arm_clutter = false;       // an arm link touches a clutter object
 };
 
 struct Observation {
@@ -92,6 +95,10 @@ struct ResetSpec {
 
 // The stream of Rng::derived that a seeded reset draws its target from.
 inline constexpr std::uint64_t kResetSeedStream = 7;
+// The streams of the appearance: the session's (its seed) and a seeded reset's. Neither is
+// the target's, so turning randomisation on leaves every episode's target where it was.
+inline constexpr std::uint64_t kAppearanceStream = 11;
+inline constexpr std::uint64_t kAppearanceResetStream = 13;
 
 class SimWorld {
  public:
@@ -118,7 +125,13 @@ class SimWorld {
   int trajectoryInterval(double rate_hz) const;
   // Every visual (arm links, table and, unless with_target is false, the target cylinder) at
   // its current world pose.
+  // Drawn in the appearance's colours, with its clutter.
   void visualShapes(std::vector<PosedShape>& out, bool with_target = true) const;
+  // The current appearance draw (the scene's own look when randomisation is off).
+  const Appearance& appearance() const;
+  // The sensor-noise seed of the episode's next frame: the k-th frame after a reset gets the
+  // same seed whatever came before (from the reset's seed when it has one).
+  std::uint64_t nextFrameSeed();
 
   bool hasReset() const;
   const SessionOptions& options() const;  // with defaults resolved
