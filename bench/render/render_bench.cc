@@ -55,15 +55,18 @@ std::vector<PosedShape> taskScene() {
 using Backend = reach::render::Renderer::Backend;
 
 void renderLoop(benchmark::State& state, int width, int height, bool with_depth,
-                Backend backend = Backend::kOpenGl) {
+                Backend backend = Backend::kOpenGl,
+                const reach::sim::Lighting& lighting = reach::sim::Lighting{},
+                const reach::sim::SurfaceTexture& table_texture = {}) {
   const auto renderer = reach::render::Renderer::create(backend);
-  const std::vector<PosedShape> scene = taskScene();
+  std::vector<PosedShape> scene = taskScene();
+  scene[0].shape.texture = table_texture;
   reach::CameraParams camera;
   camera.width = width;
   camera.height = height;
   reach::render::Image image;
   for (auto _ : state) {
-    renderer->renderInto(scene, camera, with_depth, image);
+    renderer->renderInto(scene, camera, lighting, with_depth, image);
     benchmark::DoNotOptimize(image.rgb.data());
   }
   state.SetItemsProcessed(state.iterations());
@@ -89,6 +92,34 @@ void BM_RenderCpu(benchmark::State& state) {
   renderLoop(state, side, side, false, Backend::kCpu);
 }
 BENCHMARK(BM_RenderCpu)->Arg(120)->Arg(480)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// Appearance randomisation's most expensive look: specular highlights, shadow mapping (one
+// more pass from the light) and the table's procedural texture, all at once.
+reach::sim::Lighting everythingOn() {
+  reach::sim::Lighting l;
+  l.direction = {0.5f, 0.3f, 1.0f};
+  l.specular = 0.5f;
+  l.shininess = 24.0f;
+  l.shadows = true;
+  return l;
+}
+constexpr reach::sim::SurfaceTexture kGrainAndStains{0.25f, 0.3f, 0.05f, 7};
+
+void BM_RenderAllLightingGl(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  renderLoop(state, side, side, false, Backend::kOpenGl, everythingOn(), kGrainAndStains);
+}
+BENCHMARK(BM_RenderAllLightingGl)->Arg(120)->Arg(480)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+void BM_RenderAllLightingCpu(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  renderLoop(state, side, side, false, Backend::kCpu, everythingOn(), kGrainAndStains);
+}
+BENCHMARK(BM_RenderAllLightingCpu)
+    ->Arg(120)
+    ->Arg(480)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 // The per-frame floor: queue handoff, clear and readback with nothing to draw.
 void BM_RenderEmptyScene(benchmark::State& state) {

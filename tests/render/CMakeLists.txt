@@ -3,10 +3,15 @@ add_executable(render_test
   camera_pose_test.cc
   concurrency_test.cc
   cpu_renderer_test.cc
+  default_look_test.cc
   depth_test.cc
   gl_projection_test.cc
+  lighting_test.cc
+  lighting_validation_test.cc
   png_codec_test.cc
+  shadow_test.cc
   test_scene.cc
+  texture_test.cc
   unit_meshes_test.cc
   validation_test.cc)
 # Internal headers (projection maths, meshes) are tested without a GL context.

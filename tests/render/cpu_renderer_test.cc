@@ -12,40 +12,13 @@
 namespace reach::render::testing {
 namespace {
 
-// The table, a target and arm-like parts of every shape type in random poses.
-std::vector<sim::PosedShape> scene(Rng& rng) {
-  std::vector<sim::PosedShape> s = {table(),
-                                    target(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4))};
-  for (int i = 0; i < 8; ++i) {
-    sim::PosedShape p;
-    p.shape.type = static_cast<sim::Shape::Type>(i % 4);
-    p.shape.size = {rng.uniform(0.03, 0.08), rng.uniform(0.05, 0.3), rng.uniform(0.05, 0.2)};
-    p.shape.rgba = {static_cast<float>(rng.uniform()), static_cast<float>(rng.uniform()),
-                    static_cast<float>(rng.uniform()), 1.0f};
-    p.pose.translation() =
-        Eigen::Vector3d(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(1.1, 2.0));
-    p.pose.linear() =
-        Eigen::AngleAxisd(rng.uniform(-3, 3),
-                          Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized())
-            .toRotationMatrix();
-    s.push_back(p);
-  }
-  return s;
-}
-
 TEST(CpuRenderer, DrawsWhatOpenGlDraws) {
   auto cpu = Renderer::create(Renderer::Backend::kCpu);
   EXPECT_EQ(cpu->description(), "cpu rasteriser");
   Rng rng(17);
-  CameraParams oblique;
-  oblique.width = 160;
-  oblique.height = 100;
-  oblique.eye = {0.8, -1.5, 2.5};
-  oblique.look_at = {0, 0, 1.1};
-  oblique.up = {0, 0, 1};
-  for (const CameraParams& camera : {CameraParams{}, oblique}) {
+  for (const CameraParams& camera : {CameraParams{}, obliqueCamera(160, 100)}) {
     for (int k = 0; k < 5; ++k) {
-      const auto shapes = scene(rng);
+      const auto shapes = randomScene(rng);
       const Image gl = sharedRenderer().render(shapes, camera, true);
       const Image mine = cpu->render(shapes, camera, true);
       ASSERT_EQ(mine.rgb.size(), gl.rgb.size());

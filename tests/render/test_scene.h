@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "reach/common/rng.h"
 #include "reach/render/image.h"
 #include "reach/render/renderer.h"
 #include "reach/sim/geometry.h"
@@ -20,6 +21,12 @@ sim::PosedShape table();                     // brown, top at kTableTopZ, x, y i
 sim::PosedShape target(double x, double y);  // blue cylinder standing on the table
 sim::PosedShape box(const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
                     const Eigen::Vector4f& rgba);
+// The table, a target and eight arm-like parts of every shape type in random poses.
+std::vector<sim::PosedShape> randomScene(Rng& rng);
+// Looking down on the table from the front right, as a camera beside the arm would.
+CameraParams obliqueCamera(int width, int height);
+// Table, target and a bent arm of the HoLLiE model's primitive count (bench/render's scene).
+std::vector<sim::PosedShape> armScene();
 
 using PixelTest = std::function<bool(const std::uint8_t* rgb)>;
 bool isBlue(const std::uint8_t* rgb);

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "reach/render/renderer.h"
+#include "shadow_map.h"
 #include "unit_meshes.h"
 
 namespace reach::render {
@@ -17,8 +18,9 @@ class CpuRenderer final : public Renderer {
  public:
   // why_not_gl: why OpenGL was not used (empty: the CPU was asked for), for description().
   explicit CpuRenderer(const std::string& why_not_gl);
+  using Renderer::renderInto;
   void renderInto(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
-                  bool with_depth, Image& out) override;
+                  const sim::Lighting& lighting, bool with_depth, Image& out) override;
   std::string description() const override { return description_; }
 
  private:
@@ -28,6 +30,8 @@ class CpuRenderer final : public Renderer {
     std::pair<std::uint32_t, std::uint32_t> vertices;
   };
   std::pair<std::uint32_t, std::uint32_t> vertexSpan(const MeshRange& mesh) const;
+  const Mesh& mesh(UnitMesh m) const;
+  void drawShadowMap(std::span<const sim::PosedShape> shapes, CpuShadowMap& map) const;
 
   UnitMeshes meshes_;
   Mesh box_, cylinder_, sphere_;

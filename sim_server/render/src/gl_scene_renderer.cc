@@ -8,8 +8,6 @@
 namespace reach::render {
 namespace {
 
-constexpr float kBackground[3] = {0.6f, 0.6f, 0.6f};
-
 void checkGl(const char* where) {
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) {
@@ -59,16 +57,24 @@ std::string GlSceneRenderer::rendererString() const {
 }
 
 void GlSceneRenderer::render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
-                             bool with_depth, Image& out) {
+                             const sim::Lighting& lighting, bool with_depth, Image& out) {
+  const LightTerms light = lightTerms(lighting);
+  LightCamera shadow;
+  if (lighting.shadows) {
+    shadow = fitLightCamera(shapes, light.to_light, shadowMapSide(camera.width, camera.height));
+    if (shadow.side > 0) drawShadowMap(shapes, shadow);
+  }
   const Eigen::Matrix4d clip_from_world =
       glProjection(intrinsicsFor(camera), camera.width, camera.height, camera.near_plane,
                    camera.far_plane) *
       glView(worldFromCamera(camera));
   framebuffer_.bind(camera.width, camera.height);
   glViewport(0, 0, camera.width, camera.height);
-  glClearColor(kBackground[0], kBackground[1], kBackground[2], 1.0f);
+  const Eigen::Vector3f& bg = lighting.background;
+  glClearColor(bg.x(), bg.y(), bg.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   program_.use();
+  program_.setFrame(light, camera.eye.cast<float>(), shadow.side > 0 ? &shadow : nullptr);
   glBindVertexArray(vao_);
   for (const auto& s : shapes) drawShape(clip_from_world, s);
   readColor(camera.width, camera.height, out);
@@ -80,44 +86,47 @@ void GlSceneRenderer::render(std::span<const sim::PosedShape> shapes, const Came
   checkGl("render");
 }
 
-void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world,
-                                const sim::PosedShape& s) const {
-  const Eigen::Vector3d& size = s.shape.size;
-  const Eigen::Vector4f& rgba = s.shape.rgba;
-  using Type = sim::Shape::Type;
-  switch (s.shape.type) {
-    case Type::kBox:
-      drawMesh(clip_from_world, s.pose, size, box_, rgba);
-      break;
-    case Type::kCylinder:
-      drawMesh(clip_from_world, s.pose, {size.x(), size.x(), size.y()}, cylinder_, rgba);
-      break;
-    case Type::kSphere:
-      drawMesh(clip_from_world, s.pose, Eigen::Vector3d::Constant(size.x()), sphere_, rgba);
-      break;
-    case Type::kCapsule: {
-      const double r = size.x(), half = 0.5 * size.y();
-      const Eigen::Vector3d ball = Eigen::Vector3d::Constant(r);
-      drawMesh(clip_from_world, s.pose, {r, r, size.y()}, cylinder_, rgba);
-      drawMesh(clip_from_world, s.pose * Eigen::Translation3d(0, 0, half), ball, sphere_, rgba);
-      drawMesh(clip_from_world, s.pose * Eigen::Translation3d(0, 0, -half), ball, sphere_, rgba);
-      break;
-    }
+void GlSceneRenderer::drawShadowMap(std::span<const sim::PosedShape> shapes,
+                                    const LightCamera& light) {
+  shadow_pass_.begin(light);
+  glBindVertexArray(vao_);
+  for (const auto& s : shapes) {
+    forEachUnitMesh(
+        s, [&](const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale, UnitMesh mesh) {
+          Eigen::Matrix4d model = pose.matrix();
+          model.block<3, 3>(0, 0) *= scale.asDiagonal();
+          const Eigen::Matrix4f mvp = (light.clip_from_world * model).cast<float>();
+          shadow_pass_.setMvp(mvp.data());
+          drawElements(mesh);
+        });
   }
+  shadow_pass_.end(ShadedProgram::kShadowUnit);
 }
 
-void GlSceneRenderer::drawMesh(const Eigen::Matrix4d& clip_from_world,
-                               const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale,
-                               const MeshRange& mesh, const Eigen::Vector4f& rgba) const {
-  if ((scale.array() <= 0.0).any()) return;  // degenerate shapes cover no pixels
-  Eigen::Matrix4d model = pose.matrix();
-  model.block<3, 3>(0, 0) *= scale.asDiagonal();
-  const Eigen::Matrix4f mvp = (clip_from_world * model).cast<float>();
-  // Normals transform with the inverse transpose of R * S, i.e. R * S^-1.
-  const Eigen::Matrix3f normal = (pose.linear() * scale.cwiseInverse().asDiagonal()).cast<float>();
-  program_.setShape(mvp.data(), normal.data(), rgba.data());
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.index_count), GL_UNSIGNED_INT,
-                 reinterpret_cast<const void*>(mesh.first_index * sizeof(std::uint32_t)));
+void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world,
+                                const sim::PosedShape& s) const {
+  const TextureTerms texture = textureTerms(s.shape.texture);
+  const TextureTerms* textured = s.shape.texture.any() ? &texture : nullptr;
+  forEachUnitMesh(
+      s, [&](const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale, UnitMesh mesh) {
+        Eigen::Matrix4d model = pose.matrix();
+        model.block<3, 3>(0, 0) *= scale.asDiagonal();
+        const Eigen::Matrix4f mvp = (clip_from_world * model).cast<float>();
+        const Eigen::Matrix4f world = model.cast<float>();
+        // Normals transform with the inverse transpose of R * S, i.e. R * S^-1.
+        const Eigen::Matrix3f normal =
+            (pose.linear() * scale.cwiseInverse().asDiagonal()).cast<float>();
+        program_.setShape(mvp.data(), world.data(), normal.data(), s.shape.rgba.data(), textured);
+        drawElements(mesh);
+      });
+}
+
+void GlSceneRenderer::drawElements(UnitMesh mesh) const {
+  const MeshRange& range = mesh == UnitMesh::kBox        ? box_
+                           : mesh == UnitMesh::kCylinder ? cylinder_
+                                                         : sphere_;
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(range.index_count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(range.first_index * sizeof(std::uint32_t)));
 }
 
 void GlSceneRenderer::readColor(int width, int height, Image& out) {

@@ -9,9 +9,11 @@
 #include <vector>
 
 #include "framebuffer.h"
+#include "gl_shadow_pass.h"
 #include "reach/common/camera.h"
 #include "reach/render/image.h"
 #include "reach/sim/geometry.h"
+#include "reach/sim/view_conditions.h"
 #include "shaded_program.h"
 #include "unit_meshes.h"
 
@@ -24,20 +26,20 @@ class GlSceneRenderer {
   GlSceneRenderer(const GlSceneRenderer&) = delete;
   GlSceneRenderer& operator=(const GlSceneRenderer&) = delete;
 
-  // camera must already be validated. Throws std::runtime_error on a GL error.
-  void render(std::span<const sim::PosedShape> shapes, const CameraParams& camera, bool with_depth,
-              Image& out);
+  // camera and lighting must already be validated. Throws std::runtime_error on a GL error.
+  void render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+              const sim::Lighting& lighting, bool with_depth, Image& out);
   std::string rendererString() const;
 
  private:
+  void drawShadowMap(std::span<const sim::PosedShape> shapes, const LightCamera& light);
   void drawShape(const Eigen::Matrix4d& clip_from_world, const sim::PosedShape& s) const;
-  void drawMesh(const Eigen::Matrix4d& clip_from_world, const Eigen::Isometry3d& pose,
-                const Eigen::Vector3d& scale, const MeshRange& mesh,
-                const Eigen::Vector4f& rgba) const;
+  void drawElements(UnitMesh mesh) const;
   void readColor(int width, int height, Image& out);
   void readDepth(const CameraParams& camera, Image& out);
 
   ShadedProgram program_;
+  GlShadowPass shadow_pass_;
   Framebuffer framebuffer_;
   GLuint vao_ = 0, vbo_ = 0, ibo_ = 0;
   MeshRange box_, cylinder_, sphere_;

@@ -18,10 +18,20 @@ std::unique_ptr<Renderer> Renderer::create(Backend backend) {
 }
 
 Image Renderer::render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
-                       bool with_depth) {
+                       const sim::Lighting& lighting, bool with_depth) {
   Image image;
-  renderInto(shapes, camera, with_depth, image);
+  renderInto(shapes, camera, lighting, with_depth, image);
   return image;
+}
+
+Image Renderer::render(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+                       bool with_depth) {
+  return render(shapes, camera, sim::Lighting{}, with_depth);
+}
+
+void Renderer::renderInto(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
+                          bool with_depth, Image& out) {
+  renderInto(shapes, camera, sim::Lighting{}, with_depth, out);
 }
 
 }  // namespace reach::render

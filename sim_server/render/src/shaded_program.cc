@@ -1,7 +1,8 @@
 #include "shaded_program.h"
 
-#include <stdexcept>
 #include <string>
+
+#include "gl_program.h"
 
 namespace reach::render {
 namespace {
@@ -10,76 +11,125 @@ constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 uniform mat4 u_mvp;
+uniform mat4 u_model;
 uniform mat3 u_normal;
 out vec3 v_normal;
+out vec3 v_world;
 void main() {
   v_normal = u_normal * a_normal;
+  v_world = (u_model * vec4(a_position, 1.0)).xyz;
   gl_Position = u_mvp * vec4(a_position, 1.0);
 }
 )";
 
-// The light comes from above and slightly aside, so horizontal tops (the target's blue cap)
-// stay near full brightness while vertical faces remain distinguishable.
-constexpr const char* kFragmentShader = R"(#version 330 core
+// view_conditions.h's formula, as cpu_renderer.cc's shade() computes it: keep the two in
+// step, down to the order of the operations (the default light must give the bytes the fixed
+// light gave, in both).
+constexpr const char* kFragmentMain = R"(
 in vec3 v_normal;
+in vec3 v_world;
 uniform vec4 u_color;
+uniform vec3 u_to_light;
+uniform vec3 u_light_colour;
+uniform float u_ambient;
+uniform float u_diffuse;
+uniform vec3 u_specular;
+uniform float u_shininess;
+uniform bool u_wants_specular;
+uniform vec3 u_eye;
+uniform bool u_shadows;
+uniform bool u_textured;
 out vec4 frag_color;
-const vec3 kLightDir = normalize(vec3(0.25, 0.15, 1.0));
-const float kAmbient = 0.35;
 void main() {
-  float lambert = max(dot(normalize(v_normal), kLightDir), 0.0);
-  frag_color = vec4(u_color.rgb * (kAmbient + (1.0 - kAmbient) * lambert), 1.0);
+  vec3 n = normalize(v_normal);
+  float lambert = max(dot(n, u_to_light), 0.0);
+  float s = 1.0;
+  if (u_shadows && lambert > 0.0) s = shadowLit(v_world, lambert);
+  vec3 albedo = u_color.rgb;
+  if (u_textured) albedo *= textureFactor(v_world);
+  vec3 base = albedo * u_light_colour;
+  vec3 rgb = base * (u_ambient + u_diffuse * (lambert * s));
+  if (u_wants_specular && lambert > 0.0) {
+    vec3 h = normalize(u_to_light + normalize(u_eye - v_world));
+    rgb += u_specular * (pow(max(dot(n, h), 0.0), u_shininess) * s);
+  }
+  frag_color = vec4(rgb, 1.0);
 }
 )";
-
-GLuint compile(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    char log[2048] = {};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    glDeleteShader(shader);
-    throw std::runtime_error(std::string("GLSL compile failed: ") + log);
-  }
-  return shader;
-}
 
 }  // namespace
 
 ShadedProgram::ShadedProgram() {
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  program_ = glCreateProgram();
-  glAttachShader(program_, vs);
-  glAttachShader(program_, fs);
-  glLinkProgram(program_);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = GL_FALSE;
-  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    char log[2048] = {};
-    glGetProgramInfoLog(program_, sizeof log, nullptr, log);
-    glDeleteProgram(program_);
-    throw std::runtime_error(std::string("GLSL link failed: ") + log);
-  }
-  mvp_ = glGetUniformLocation(program_, "u_mvp");
-  normal_ = glGetUniformLocation(program_, "u_normal");
-  color_ = glGetUniformLocation(program_, "u_color");
+  const std::string fragment =
+      std::string("#version 330 core\n") + kSurfaceTextureGlsl + kShadowLookupGlsl + kFragmentMain;
+  program_ = buildProgram(kVertexShader, fragment.c_str());
+  const auto at = [this](const char* name) { return glGetUniformLocation(program_, name); };
+  mvp_ = at("u_mvp");
+  model_ = at("u_model");
+  normal_ = at("u_normal");
+  color_ = at("u_color");
+  to_light_ = at("u_to_light");
+  light_colour_ = at("u_light_colour");
+  ambient_ = at("u_ambient");
+  diffuse_ = at("u_diffuse");
+  specular_ = at("u_specular");
+  shininess_ = at("u_shininess");
+  wants_specular_ = at("u_wants_specular");
+  eye_ = at("u_eye");
+  shadows_ = at("u_shadows");
+  shadow_map_ = at("u_shadow_map");
+  shadow_from_world_ = at("u_shadow_from_world");
+  shadow_side_ = at("u_shadow_side");
+  shadow_bias_ = at("u_shadow_bias");
+  textured_ = at("u_textured");
+  tex_grain_ = at("u_tex_grain");
+  tex_stains_ = at("u_tex_stains");
+  tex_streak_scale_ = at("u_tex_streak_scale");
+  tex_stain_scale_ = at("u_tex_stain_scale");
+  tex_streak_seed_ = at("u_tex_streak_seed");
+  tex_stain_seed_ = at("u_tex_stain_seed");
+  glUseProgram(program_);
+  glUniform1i(shadow_map_, static_cast<GLint>(kShadowUnit));
 }
 
 ShadedProgram::~ShadedProgram() { glDeleteProgram(program_); }
 
 void ShadedProgram::use() const { glUseProgram(program_); }
 
-void ShadedProgram::setShape(const float* mvp, const float* normal_matrix,
-                             const float* rgba) const {
+void ShadedProgram::setFrame(const LightTerms& light, const Eigen::Vector3f& eye,
+                             const LightCamera* shadow) const {
+  glUniform3fv(to_light_, 1, light.to_light.data());
+  glUniform3fv(light_colour_, 1, light.colour.data());
+  glUniform1f(ambient_, light.ambient);
+  glUniform1f(diffuse_, light.diffuse);
+  glUniform3fv(specular_, 1, light.specular.data());
+  glUniform1f(shininess_, light.shininess);
+  glUniform1i(wants_specular_, light.wants_specular);
+  glUniform3fv(eye_, 1, eye.data());
+  glUniform1i(shadows_, shadow != nullptr);
+  if (shadow != nullptr) {
+    const Eigen::Matrix4f m = shadow->window_from_world.cast<float>();
+    glUniformMatrix4fv(shadow_from_world_, 1, GL_FALSE, m.data());
+    glUniform1i(shadow_side_, shadow->side);
+    glUniform2f(shadow_bias_, shadow->bias_constant, shadow->bias_slope);
+  }
+}
+
+void ShadedProgram::setShape(const float* mvp, const float* model, const float* normal_matrix,
+                             const float* rgba, const TextureTerms* texture) const {
   glUniformMatrix4fv(mvp_, 1, GL_FALSE, mvp);
+  glUniformMatrix4fv(model_, 1, GL_FALSE, model);
   glUniformMatrix3fv(normal_, 1, GL_FALSE, normal_matrix);
   glUniform4fv(color_, 1, rgba);
+  glUniform1i(textured_, texture != nullptr);
+  if (texture != nullptr) {
+    glUniform1f(tex_grain_, texture->grain);
+    glUniform1f(tex_stains_, texture->stains);
+    glUniform3fv(tex_streak_scale_, 1, texture->streak_scale.data());
+    glUniform1f(tex_stain_scale_, texture->stain_scale);
+    glUniform1ui(tex_streak_seed_, texture->streak_seed);
+    glUniform1ui(tex_stain_seed_, texture->stain_seed);
+  }
 }
 
 }  // namespace reach::render

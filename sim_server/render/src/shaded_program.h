@@ -1,7 +1,12 @@
 #pragma once
-// The one shader program: Lambert + ambient under a fixed light from above, flat colour per
-// shape.
+// The shaded program: view_conditions.h's light model (ambient, Lambert, Blinn-Phong
+// specular, shadows) over a per-shape colour, optionally textured (surface_texture.h).
+#include <Eigen/Core>
+
 #include "gl_headers.h"
+#include "light_terms.h"
+#include "shadow_map.h"
+#include "surface_texture.h"
 
 namespace reach::render {
 
@@ -13,16 +18,29 @@ class ShadedProgram {
   ShadedProgram(const ShadedProgram&) = delete;
   ShadedProgram& operator=(const ShadedProgram&) = delete;
 
+  // Binds the program (other passes bind theirs in between frames).
   void use() const;
-  // Column-major 4x4 clip-from-model, 3x3 world normal matrix, RGBA colour.
-  void setShape(const float* mvp, const float* normal_matrix, const float* rgba) const;
+  // The frame's light; shadow: the light's camera, its map on kShadowUnit, or null for none.
+  void setFrame(const LightTerms& light, const Eigen::Vector3f& eye,
+                const LightCamera* shadow) const;
+  // Column-major 4x4 clip-from-model and world-from-model, 3x3 world normal matrix, RGBA
+  // colour; texture: null for the plain colour.
+  void setShape(const float* mvp, const float* model, const float* normal_matrix, const float* rgba,
+                const TextureTerms* texture) const;
 
   static constexpr GLuint kPositionAttrib = 0;
   static constexpr GLuint kNormalAttrib = 1;
+  static constexpr GLuint kShadowUnit = 1;
 
  private:
   GLuint program_ = 0;
-  GLint mvp_ = -1, normal_ = -1, color_ = -1;
+  GLint mvp_ = -1, model_ = -1, normal_ = -1, color_ = -1;
+  GLint to_light_ = -1, light_colour_ = -1, ambient_ = -1, diffuse_ = -1, specular_ = -1,
+        shininess_ = -1, wants_specular_ = -1, eye_ = -1;
+  GLint shadows_ = -1, shadow_map_ = -1, shadow_from_world_ = -1, shadow_side_ = -1,
+        shadow_bias_ = -1;
+  GLint textured_ = -1, tex_grain_ = -1, tex_stains_ = -1, tex_streak_scale_ = -1,
+        tex_stain_scale_ = -1, tex_streak_seed_ = -1, tex_stain_seed_ = -1;
 };
 
 }  // namespace reach::render

@@ -27,11 +27,14 @@ ThreadedRenderer::~ThreadedRenderer() {
 }
 
 void ThreadedRenderer::renderInto(std::span<const sim::PosedShape> shapes,
-                                  const CameraParams& camera, bool with_depth, Image& out) {
+                                  const CameraParams& camera, const sim::Lighting& lighting,
+                                  bool with_depth, Image& out) {
   validateCamera(camera);
+  validateLighting(lighting);
   Job job;
   job.shapes = shapes;
   job.camera = &camera;
+  job.lighting = &lighting;
   job.with_depth = with_depth;
   job.out = &out;
   {
@@ -69,7 +72,7 @@ void ThreadedRenderer::run(std::binary_semaphore& ready) {
       queue_.pop_front();
     }
     try {
-      scene->render(job->shapes, *job->camera, job->with_depth, *job->out);
+      scene->render(job->shapes, *job->camera, *job->lighting, job->with_depth, *job->out);
     } catch (...) {
       job->error = std::current_exception();
     }

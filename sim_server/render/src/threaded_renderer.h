@@ -18,8 +18,9 @@ class ThreadedRenderer final : public Renderer {
   ThreadedRenderer();
   ~ThreadedRenderer() override;
 
+  using Renderer::renderInto;
   void renderInto(std::span<const sim::PosedShape> shapes, const CameraParams& camera,
-                  bool with_depth, Image& out) override;
+                  const sim::Lighting& lighting, bool with_depth, Image& out) override;
   std::string description() const override { return description_; }
 
  private:
@@ -27,6 +28,7 @@ class ThreadedRenderer final : public Renderer {
   struct Job {
     std::span<const sim::PosedShape> shapes;
     const CameraParams* camera = nullptr;
+    const sim::Lighting* lighting = nullptr;
     bool with_depth = false;
     Image* out = nullptr;
     std::exception_ptr error;
