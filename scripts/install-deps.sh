@@ -15,7 +15,7 @@ BUILD_PACKAGES=(
   build-essential cmake pkg-config git ca-certificates openssl
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto
   libbullet-dev liburdfdom-dev libtinyxml-dev libeigen3-dev
-  libpng-dev libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libpng-dev libjpeg-dev libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   libcpp-httplib-dev libssl-dev

@@ -9,6 +9,7 @@ add_executable(render_test
   lighting_test.cc
   lighting_validation_test.cc
   png_codec_test.cc
+  sensor_effects_test.cc
   shadow_test.cc
   test_scene.cc
   texture_test.cc
