@@ -11,13 +11,18 @@ add_library(reach_render STATIC
   src/cpu_renderer.cc
   src/egl_context.cc
   src/framebuffer.cc
+  src/gl_program.cc
   src/gl_projection.cc
   src/gl_scene_renderer.cc
+  src/gl_shadow_pass.cc
+  src/lighting_validation.cc
   src/png_codec.cc
   src/renderer.cc
   src/sensor_effects.cc
   src/sensor_normal.cc
   src/shaded_program.cc
+  src/shadow_map.cc
+  src/surface_texture.cc
   src/threaded_renderer.cc
   src/unit_meshes.cc)
 target_include_directories(reach_render PUBLIC include PRIVATE src)
