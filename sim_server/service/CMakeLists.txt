@@ -5,6 +5,7 @@
 # own copy of the reflection protos: a binary that also has them (the tests' clients do) must
 # not link it, or protobuf aborts at start-up on the duplicate descriptors.
 add_library(reach_service STATIC
+  src/appearance_convert.cc
   src/camera_renderer.cc
   src/proto_convert.cc
   src/request_validation.cc

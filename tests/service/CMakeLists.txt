@@ -6,6 +6,7 @@ target_compile_definitions(reach_test_server PRIVATE REACH_SERVER_BIN="$<TARGET_
 add_dependencies(reach_test_server reach-server)
 
 add_executable(service_test
+  appearance_rpc_test.cc
   bad_input_test.cc
   batch_concurrency_test.cc
   batch_reset_after_test.cc

@@ -147,5 +147,41 @@ TEST(DatasetRecording, TheSameSeedRecordsTheSameLabelsWithAPhysicalCylinder) {
   EXPECT_GT(toppled, 0) << "no arm toppled a cylinder: the test shows nothing about contacts";
 }
 
+// An appearance recording: every frame its own draw and camera, an empty frame of the same
+// episode, and the same seed repeats it byte for byte.
+TEST(DatasetRecording, AnAppearanceRecordingCarriesDrawsCamerasAndEmptyFramesAndRepeats) {
+  testing::ServerProcess server;
+  std::vector<std::string> dirs;
+  for (int r = 0; r < 2; ++r) {
+    RecordOptions o;
+    o.out = freshDir("app" + std::to_string(r)).string();
+    o.frames = 40;
+    o.background = 0;
+    o.sessions = 8;
+    o.seed = 5;
+    o.appearance = "strong";
+    recordDataset(server.address(), {}, o);
+    dirs.push_back(o.out);
+  }
+  const Dataset a = Dataset::open(dirs[0]), b = Dataset::open(dirs[1]);
+  EXPECT_EQ(a.info().appearance, "strong");
+  ASSERT_EQ(a.size(), 40u);
+  int distinct_cameras = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const FrameLabel& l = a.labels()[i];
+    ASSERT_TRUE(l.view.has_value()) << "frame " << i;
+    EXPECT_NE(l.appearance.find("clutter"), std::string::npos);
+    EXPECT_EQ(l.appearance, b.labels()[i].appearance);
+    EXPECT_EQ(a.frame(i).rgb, b.frame(i).rgb) << "frame " << i;
+    const std::optional<Frame> empty = a.emptyFrame(i);
+    ASSERT_TRUE(empty.has_value());
+    EXPECT_NE(empty->rgb, a.frame(i).rgb);
+    EXPECT_GT(l.visible_fraction, 0.3) << "frame " << i;  // the arm at its initial pose
+    distinct_cameras += !l.view->world_from_camera.isApprox(a.info().view.world_from_camera, 1e-9);
+  }
+  EXPECT_GT(distinct_cameras, 35);
+  for (const auto& d : dirs) fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace reach::vision

@@ -23,6 +23,7 @@ using nlohmann::json;
 
 constexpr const char* kIndex = "index.csv";
 constexpr const char* kMeta = "meta.json";
+constexpr const char* kAppearance = "appearance.jsonl";
 constexpr int kFormatVersion = 1;
 constexpr const char* kHeader =
     "file,seed,target_x,target_y,target_z,axis_x,axis_y,axis_z,lying,arm_moved,"
@@ -184,6 +185,35 @@ std::string slurp(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// appearance.jsonl: line n belongs to frame n - 1.
+void readAppearance(const fs::path& path, std::vector<FrameLabel>& labels) {
+  requireRegularFile(path);
+  std::ifstream in(path);
+  std::string line;
+  std::size_t n = 0;
+  for (; std::getline(in, line); ++n) {
+    const std::string where = path.string() + ":" + std::to_string(n + 1);
+    if (n >= labels.size()) throw std::runtime_error(where + ": more lines than frames");
+    try {
+      const json j = json::parse(line);
+      FrameLabel& l = labels[n];
+      if (j.at("file").get<std::string>() != l.file)
+        throw std::runtime_error("file " + j.at("file").dump() + " is not frame " + l.file);
+      l.view = viewFrom(j.at("camera"));
+      l.appearance = j.at("draw").dump();
+      l.empty_file = j.value("empty", "");
+      if (l.empty_file.find("..") != std::string::npos ||
+          (!l.empty_file.empty() && l.empty_file.front() == '/'))
+        throw std::runtime_error("empty file '" + l.empty_file + "' must be inside the data set");
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+  }
+  if (n != labels.size())
+    throw std::runtime_error(path.string() + ": " + std::to_string(n) + " lines for " +
+                             std::to_string(labels.size()) + " frames");
+}
+
 }  // namespace
 
 std::string frameFileName(std::size_t index) {
@@ -223,6 +253,8 @@ Dataset Dataset::open(const std::string& dir) {
     }
     d.info_.seed = meta.at("seed").get<std::uint64_t>();
     d.info_.server_version = meta.value("server_version", "");
+    d.info_.appearance = meta.value("appearance", "none");
+    d.info_.camera_hidden = meta.value("camera_hidden", false);
   } catch (const std::exception& e) {
     throw std::runtime_error(meta_path.string() + ": " + e.what());
   }
@@ -236,27 +268,36 @@ Dataset Dataset::open(const std::string& dir) {
     if (line.empty()) continue;
     d.labels_.push_back(parseRow(line, index_path.string() + ":" + std::to_string(n)));
   }
+  if (const fs::path a = fs::path(dir) / kAppearance; fs::exists(a)) readAppearance(a, d.labels_);
   return d;
 }
 
-Frame Dataset::loadFrame(const std::string& path) const {
+Frame Dataset::loadFrame(const std::string& path) const { return loadFrame(path, info_.view); }
+
+Frame Dataset::loadFrame(const std::string& path, const CameraView& view) const {
   png::RgbImage image;
   try {
     image = png::readFile(path);
   } catch (const std::exception& e) {
     throw std::runtime_error(e.what());
   }
-  if (image.width != info_.view.width || image.height != info_.view.height) {
+  if (image.width != view.width || image.height != view.height) {
     throw std::runtime_error(path + ": " + std::to_string(image.width) + "x" +
                              std::to_string(image.height) + " pixels, the camera has " +
-                             std::to_string(info_.view.width) + "x" +
-                             std::to_string(info_.view.height));
+                             std::to_string(view.width) + "x" + std::to_string(view.height));
   }
-  return {info_.view, std::move(image.rgb)};
+  return {view, std::move(image.rgb)};
 }
 
 Frame Dataset::frame(std::size_t i) const {
-  return loadFrame((fs::path(dir_) / labels_.at(i).file).string());
+  const FrameLabel& l = labels_.at(i);
+  return loadFrame((fs::path(dir_) / l.file).string(), l.view ? *l.view : info_.view);
+}
+
+std::optional<Frame> Dataset::emptyFrame(std::size_t i) const {
+  const FrameLabel& l = labels_.at(i);
+  if (l.empty_file.empty()) return std::nullopt;
+  return loadFrame((fs::path(dir_) / l.empty_file).string(), l.view ? *l.view : info_.view);
 }
 
 std::vector<std::string> Dataset::backgroundFiles() const {
@@ -278,9 +319,15 @@ DatasetWriter::DatasetWriter(std::string dir, DatasetInfo info)
   fs::create_directories(fs::path(dir_) / "frames");
 }
 
-void DatasetWriter::addFrame(std::size_t index, FrameLabel label, const std::string& png) {
+void DatasetWriter::addFrame(std::size_t index, FrameLabel label, const std::string& png,
+                             const std::string& empty_png) {
   label.file = "frames/" + frameFileName(index);
   writeFileAtomically(fs::path(dir_) / label.file, png, /*durable=*/false);
+  if (!empty_png.empty()) {
+    label.empty_file = "empty/" + frameFileName(index);
+    fs::create_directories(fs::path(dir_) / "empty");
+    writeFileAtomically(fs::path(dir_) / label.empty_file, empty_png, /*durable=*/false);
+  }
   std::lock_guard lock(mu_);
   if (labels_.size() <= index) {
     labels_.resize(index + 1);
@@ -303,18 +350,32 @@ void DatasetWriter::finish() {
     if (!present_[i]) throw std::logic_error("data set frame " + std::to_string(i) + " missing");
     index += row(labels_[i]);
   }
+  std::string draws;
+  bool any_draw = false;
+  for (const FrameLabel& l : labels_) {
+    json line = {{"file", l.file},
+                 {"camera", viewJson(l.view ? *l.view : info_.view)},
+                 {"draw", l.appearance.empty() ? json::object() : json::parse(l.appearance)}};
+    if (!l.empty_file.empty()) line["empty"] = l.empty_file;
+    any_draw |= l.view.has_value() || !l.appearance.empty() || !l.empty_file.empty();
+    draws += line.dump() + "\n";
+  }
+  if (any_draw) writeFileAtomically(fs::path(dir_) / kAppearance, draws);
   const CylinderGeometry& g = info_.geometry;
-  const json meta = {
-      {"format", kFormatVersion},
-      {"camera", viewJson(info_.view)},
-      {"cylinder", {{"radius", g.radius}, {"length", g.length}, {"table_z", g.table_z}}},
-      {"arm", info_.arm},
-      {"cylinder_body", info_.cylinder},
-      {"on_side_fraction", info_.on_side_fraction},
-      {"seed", info_.seed},
-      {"frames", labels_.size()},
-      {"background_frames", backgrounds_},
-      {"server_version", info_.server_version}};
+  json meta = {{"format", kFormatVersion},
+               {"camera", viewJson(info_.view)},
+               {"cylinder", {{"radius", g.radius}, {"length", g.length}, {"table_z", g.table_z}}},
+               {"arm", info_.arm},
+               {"cylinder_body", info_.cylinder},
+               {"on_side_fraction", info_.on_side_fraction},
+               {"seed", info_.seed},
+               {"frames", labels_.size()},
+               {"background_frames", backgrounds_},
+               {"server_version", info_.server_version}};
+  if (info_.appearance != "none") {
+    meta["appearance"] = info_.appearance;
+    meta["camera_hidden"] = info_.camera_hidden;
+  }
   writeFileAtomically(fs::path(dir_) / kIndex, index);
   writeFileAtomically(fs::path(dir_) / kMeta, meta.dump(2) + "\n");
 }

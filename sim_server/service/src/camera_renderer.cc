@@ -8,6 +8,7 @@
 #include "proto_convert.h"
 #include "reach/render/png_codec.h"
 #include "reach/render/renderer.h"
+#include "reach/render/sensor_effects.h"
 
 namespace reach::service {
 namespace {
@@ -57,13 +58,14 @@ grpc::Status CameraRenderer::available() {
           "this server cannot render camera images (no offscreen OpenGL): " + why};
 }
 
-grpc::Status CameraRenderer::render(std::span<const sim::PosedShape> shapes,
-                                    const CameraParams& params, const v1::CameraRequest& request,
+grpc::Status CameraRenderer::render(std::span<const sim::PosedShape> shapes, const FrameSpec& frame,
+                                    const v1::CameraRequest& request,
                                     v1::CameraResponse* response) {
   std::string why;
   render::Renderer* r = renderer(&why);
   if (!r) return available();
-  const render::Image image = r->render(shapes, params, request.depth());
+  render::Image image = r->render(shapes, frame.taken, frame.lighting, request.depth());
+  if (frame.sensor.any()) render::applySensor(frame.sensor, frame.noise_seed, image);
   response->set_width(static_cast<unsigned>(image.width));
   response->set_height(static_cast<unsigned>(image.height));
   response->set_encoding(request.encoding());
@@ -76,7 +78,7 @@ grpc::Status CameraRenderer::render(std::span<const sim::PosedShape> shapes,
     response->set_depth(reinterpret_cast<const char*>(image.depth.data()),
                         image.depth.size() * sizeof(float));
   }
-  fillGeometry(params, response);
+  fillGeometry(frame.reported, response);
   return grpc::Status::OK;
 }
 

@@ -12,16 +12,27 @@
 #include "reach/common/camera.h"
 #include "reach/render/renderer.h"
 #include "reach/sim/geometry.h"
+#include "reach/sim/view_conditions.h"
 #include "reach/v1/reach.pb.h"
 
 namespace reach::service {
+
+// How one frame is taken: by which camera, reported as which, under which light, through
+// which sensor (with the frame's noise seed).
+struct FrameSpec {
+  CameraParams taken;
+  CameraParams reported;
+  sim::Lighting lighting;
+  sim::SensorParams sensor;
+  std::uint64_t noise_seed = 0;
+};
 
 class CameraRenderer {
  public:
   explicit CameraRenderer(render::Renderer::Backend backend);
   ~CameraRenderer();
 
-  grpc::Status render(std::span<const sim::PosedShape> shapes, const CameraParams& params,
+  grpc::Status render(std::span<const sim::PosedShape> shapes, const FrameSpec& frame,
                       const v1::CameraRequest& request, v1::CameraResponse* response);
   // OK, or FAILED_PRECONDITION saying why this machine cannot render (checked before a
   // batch runs, so that a batch with frames fails before any item changes a session).

@@ -1,5 +1,6 @@
 #include "proto_convert.h"
 
+#include "appearance_convert.h"
 #include "reach/common/action_space.h"
 #include "reach/common/observation_layout.h"
 #include "reach/common/version.h"
@@ -124,6 +125,7 @@ void toProto(const sim::Observation& in, v1::Observation* out) {
   c->set_arm_cylinder(in.contacts.arm_cylinder);
   c->set_cylinder_moved(in.contacts.cylinder_moved);
   c->set_cylinder_toppled(in.contacts.cylinder_toppled);
+  c->set_arm_clutter(in.contacts.arm_clutter);
   const auto flat = in.flat();
   out->mutable_flat()->Assign(flat.begin(), flat.end());
   out->set_episode_step(in.episode_step);
@@ -153,6 +155,7 @@ void toProto(const sim::SessionOptions& in, v1::SessionOptions* out) {
   out->set_timeout_s(in.timeout_s);
   out->set_physical_cylinder(in.physical_cylinder);
   out->set_default_target_mode(toProto(in.default_target_mode));
+  if (in.appearance.enabled()) toProto(in.appearance, out->mutable_appearance());
 }
 
 }  // namespace reach::service

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "appearance_convert.h"
 #include "proto_convert.h"
 
 namespace reach::service {
@@ -213,6 +214,10 @@ grpc::Status validateSessionOptions(const v1::SessionOptions& in, const sim::Sce
         "options.default_target_mode cannot be TARGET_MODE_EXPLICIT; an explicit target is "
         "given per Reset");
   }
+  sim::AppearanceOptions appearance;
+  if (auto st = appearanceFromProto(in.appearance(), "options.appearance", &appearance); !st.ok())
+    return st;
+  out->appearance = appearance;
   out->physics_rate_hz = in.physics_rate_hz();
   out->timeout_s = in.timeout_s();
   out->physical_cylinder = in.physical_cylinder();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "appearance_convert.h"
 #include "camera_renderer.h"
 #include "proto_convert.h"
 #include "reach/common/rpc_settings.h"
@@ -126,8 +127,22 @@ struct SimService::Impl {
   grpc::Status render(Session& session, const CameraParams& params, const v1::CameraRequest& req,
                       v1::CameraResponse* resp) {
     session.shapes.clear();
-    session.world->visualShapes(session.shapes, !req.hide_target());
-    return camera.render(session.shapes, params, req, resp);
+    sim::SimWorld& world = *session.world;
+    world.visualShapes(session.shapes, !req.hide_target());
+    const sim::AppearanceOptions& options = world.options().appearance;
+    FrameSpec frame;
+    frame.taken = frame.reported = params;
+    if (!options.enabled()) return camera.render(session.shapes, frame, req, resp);
+    const sim::Appearance& a = world.appearance();
+    // The camera on its mount is the one that moves; a custom pose is a virtual camera.
+    if (!req.custom_pose()) frame.taken = sim::perturbCamera(params, a.camera);
+    if (!options.hide_camera_perturbation) frame.reported = frame.taken;
+    frame.lighting = a.lighting;
+    frame.noise_seed = world.nextFrameSeed();
+    if (!req.ideal()) frame.sensor = a.sensor;
+    if (auto st = camera.render(session.shapes, frame, req, resp); !st.ok()) return st;
+    toProto(a, options.hide_camera_perturbation, frame.noise_seed, resp->mutable_appearance());
+    return grpc::Status::OK;
   }
 
   std::shared_ptr<const sim::RobotModel> model;

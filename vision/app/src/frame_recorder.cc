@@ -1,5 +1,6 @@
 #include "frame_recorder.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -43,6 +44,32 @@ int pixelsInside(const ConvexPolygon& outline) {
   const int r1 = static_cast<int>(std::ceil(outline.upper().y())) + 1;
   for (int r = r0; r <= r1; ++r)
     for (int c = c0; c <= c1; ++c) n += outline.signedDistance({c + 0.5, r + 0.5}) < 0;
+  return n;
+}
+
+int differingPixels(const std::vector<std::uint8_t>& a, const std::string& b) {
+  int n = 0;
+  for (std::size_t p = 0; p + 2 < a.size() && p + 2 < b.size(); p += 3)
+    n += std::memcmp(a.data() + p, b.data() + p, 3) != 0;
+  return n;
+}
+
+// Pixels whose centre lies inside the outline (and the image) and that differ.
+int differingInside(const std::vector<std::uint8_t>& a, const std::string& b,
+                    const CameraView& view, const ConvexPolygon& outline) {
+  int n = 0;
+  const int c0 = std::max(0, static_cast<int>(std::floor(outline.lower().x())));
+  const int r0 = std::max(0, static_cast<int>(std::floor(outline.lower().y())));
+  const int c1 = std::min(view.width - 1, static_cast<int>(std::ceil(outline.upper().x())));
+  const int r1 = std::min(view.height - 1, static_cast<int>(std::ceil(outline.upper().y())));
+  for (int r = r0; r <= r1; ++r) {
+    for (int c = c0; c <= c1; ++c) {
+      if (outline.signedDistance({c + 0.5, r + 0.5}) >= 0) continue;
+      const std::size_t p = 3 * (static_cast<std::size_t>(r) * view.width + c);
+      if (p + 2 < a.size() && p + 2 < b.size())
+        n += std::memcmp(a.data() + p, b.data() + p, 3) != 0;
+    }
+  }
   return n;
 }
 
@@ -128,6 +155,13 @@ class Recorder {
     v1::CreateSessionRequest req;
     req.set_seed(Rng::derived(o_.seed, kSessionStream + k).next());
     req.mutable_options()->set_physical_cylinder(o_.cylinder == "physical");
+    if (randomised()) {
+      v1::AppearanceOptions* a = req.mutable_options()->mutable_appearance();
+      a->set_preset(o_.appearance == "mild" ? v1::APPEARANCE_PRESET_MILD
+                                            : v1::APPEARANCE_PRESET_STRONG);
+      a->set_redraw_per_reset(true);
+      a->set_hide_camera_perturbation(o_.hide_camera);
+    }
     v1::CreateSessionResponse resp;
     call("CreateSession",
          [&](grpc::ClientContext* c) { return stub_->CreateSession(c, req, &resp); });
@@ -165,6 +199,8 @@ class Recorder {
         info.on_side_fraction = o_.on_side;
         info.seed = o_.seed;
         info.server_version = spec_.server_version();
+        info.appearance = o_.appearance;
+        info.camera_hidden = o_.hide_camera;
         view_ = info.view;
         writer_ = std::make_unique<DatasetWriter>(o_.out, info);
       }
@@ -192,15 +228,13 @@ class Recorder {
     }
     v1::BatchStepResponse resp;
     call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, req, &resp); });
-    v1::BatchStepResponse hidden;
+    // With an appearance: the episode's frame without the target, as the camera saw it, and
+    // for the visible fraction an ideal pair (no sensor noise, which differs every frame).
+    v1::BatchStepResponse empty, shown_ideal, hidden;
+    if (randomised()) empty = renderAll(ids, count, /*hide=*/true, /*ideal=*/false, true);
     if (o_.visibility) {
-      v1::BatchStepRequest hide;
-      for (int k = 0; k < count; ++k) {
-        v1::BatchItem* item = hide.add_items();
-        item->set_session_id(ids[k]);
-        item->mutable_camera()->set_hide_target(true);
-      }
-      call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, hide, &hidden); });
+      if (randomised()) shown_ideal = renderAll(ids, count, false, true, false);
+      hidden = renderAll(ids, count, true, randomised(), false);
     }
     SilhouetteProjector projector;
     ConvexPolygon outline;
@@ -215,21 +249,55 @@ class Recorder {
       label.arm_moved = o_.arm == "random";
       for (int j = 0; j < kArmJoints && j < obs.joint_positions_size(); ++j)
         label.q[j] = obs.joint_positions(j);
+      if (randomised()) {
+        label.view = viewOf(r.camera());
+        google::protobuf::util::JsonPrintOptions compact;
+        compact.preserve_proto_field_names = true;
+        if (!google::protobuf::util::MessageToJsonString(r.camera().appearance(), &label.appearance,
+                                                         compact)
+                 .ok())
+          throw std::runtime_error("the frame's appearance does not convert to JSON");
+      }
       if (o_.visibility) {
-        const png::RgbImage shown = png::decode(r.camera().rgb());
+        const png::RgbImage shown =
+            randomised() ? png::RgbImage{0, 0,
+                                         std::vector<std::uint8_t>(
+                                             shown_ideal.results(k).camera().rgb().begin(),
+                                             shown_ideal.results(k).camera().rgb().end())}
+                         : png::decode(r.camera().rgb());
         const std::string& without = hidden.results(k).camera().rgb();
-        int differing = 0;
-        for (std::size_t p = 0; p + 2 < shown.rgb.size(); p += 3) {
-          differing += std::memcmp(shown.rgb.data() + p, without.data() + p, 3) != 0;
-        }
-        projector.project(view_, geometry_, {label.target, label.axis}, &outline);
+        const CameraView& view = label.view ? *label.view : view_;
+        projector.project(view, geometry_, {label.target, label.axis}, &outline);
         const int full = pixelsInside(outline);
+        // With an appearance the target's shadow differs too: only its outline counts.
+        const int differing = randomised() ? differingInside(shown.rgb, without, view, outline)
+                                           : differingPixels(shown.rgb, without);
         label.visible_fraction = full > 0 ? std::min(1.0, double(differing) / full) : 0.0;
       } else {
         label.visible_fraction = -1.0;  // not measured
       }
-      writer_->addFrame(static_cast<std::size_t>(first + k), std::move(label), r.camera().rgb());
+      const std::string no_empty;
+      writer_->addFrame(static_cast<std::size_t>(first + k), std::move(label), r.camera().rgb(),
+                        randomised() ? empty.results(k).camera().rgb() : no_empty);
     }
+  }
+
+  bool randomised() const { return o_.appearance != "none"; }
+
+  // One frame from each of the first count sessions.
+  v1::BatchStepResponse renderAll(const std::vector<std::string>& ids, int count, bool hide,
+                                  bool ideal, bool png) {
+    v1::BatchStepRequest req;
+    for (int k = 0; k < count; ++k) {
+      v1::BatchItem* item = req.add_items();
+      item->set_session_id(ids[k]);
+      item->mutable_camera()->set_hide_target(hide);
+      item->mutable_camera()->set_ideal(ideal);
+      if (png) item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_PNG);
+    }
+    v1::BatchStepResponse resp;
+    call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, req, &resp); });
+    return resp;
   }
 
   std::unique_ptr<v1::ReachSim::Stub> stub_;
@@ -253,6 +321,10 @@ void check(const RecordOptions& o) {
   if (!(o.on_side >= 0.0 && o.on_side <= 1.0)) bad("--on-side must be a share in [0, 1]");
   if (o.background < 0 || o.background > 10000) bad("--background must be in [0, 10000]");
   if (o.sessions < 1 || o.sessions > 256) bad("--sessions must be in [1, 256]");
+  if (o.appearance != "none" && o.appearance != "mild" && o.appearance != "strong")
+    bad("--appearance must be none, mild or strong");
+  if (o.hide_camera && o.appearance == "none")
+    bad("--hide-camera-perturbation needs --appearance mild or strong (none does not move it)");
 }
 
 }  // namespace

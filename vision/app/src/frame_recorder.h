@@ -20,6 +20,10 @@ struct RecordOptions {
   std::uint64_t seed = 1;
   int sessions = 16;       // frames rendered per batch (split over two threads)
   bool visibility = true;  // label each frame's visible fraction (one more render)
+  // none | mild | strong: every frame its own draw (from its reset seed), with the draw, the
+  // frame's camera and the same episode's frame without the target in the data set.
+  std::string appearance = "none";
+  bool hide_camera = false;  // frames report the nominal camera (a miscalibrated one)
 };
 
 struct RecordStats {

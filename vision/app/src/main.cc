@@ -357,6 +357,12 @@ int main(int argc, char** argv) {
   dataset->add_option("--sessions", rec.sessions, "frames per batch")->check(CLI::Range(1, 256));
   dataset->add_flag("!--no-visibility", rec.visibility,
                     "skip the visible-fraction label (one render less per frame)");
+  dataset
+      ->add_option("--appearance", rec.appearance,
+                   "none, mild or strong: each frame its own seeded draw (docs/appearance.md)")
+      ->check(CLI::IsMember({"none", "mild", "strong"}));
+  dataset->add_flag("--hide-camera-perturbation", rec.hide_camera,
+                    "frames report the nominal camera, not the perturbed one");
   dataset->add_option("--tls-ca", common.security.tls_ca_file, "PEM CA of the server certificate");
   dataset->add_option("--token-file", common.token_file, "file with the server's token");
 

@@ -4,10 +4,16 @@
 //   DIR/index.csv         one row per frame: file, seed, target, cylinder axis, arm, joints, ...
 //   DIR/frames/NNNNNN.png the frames
 //   DIR/background/NNN.png frames without the target, arm at its initial pose (may be absent)
+// Recorded with an appearance preset (every frame its own draw of light, surfaces, clutter,
+// camera and sensor), also:
+//   DIR/appearance.jsonl  one line per frame, in index order: the camera that took it (the
+//                         nominal one when the perturbation is hidden) and the server's draw
+//   DIR/empty/NNNNNN.png  the same episode's frame without the target (same look)
 // The index and meta are written last and atomically: a folder without them is no data set.
 #include <array>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +30,11 @@ struct FrameLabel {
   bool arm_moved = false;       // false: the arm at its initial pose (q = 0)
   std::array<double, 6> q{};    // joint positions
   double visible_fraction = 1;  // of the cylinder's pixels, as seen past the arm and edges
+  // With an appearance: the frame's own camera (else the data set's), the draw (one JSON
+  // object, as the server reported it) and the frame of the same episode without the target.
+  std::optional<CameraView> view;
+  std::string appearance;
+  std::string empty_file;
 };
 
 struct DatasetInfo {
@@ -34,6 +45,8 @@ struct DatasetInfo {
   double on_side_fraction = 0.0;   // share of frames whose cylinder was laid on its side
   std::uint64_t seed = 0;
   std::string server_version;
+  std::string appearance = "none";  // the preset the frames were drawn with
+  bool camera_hidden = false;       // frames report the nominal camera (a miscalibration)
 };
 
 class Dataset {
@@ -48,6 +61,9 @@ class Dataset {
   Frame frame(std::size_t i) const;
   std::vector<std::string> backgroundFiles() const;  // absolute paths, sorted
   Frame loadFrame(const std::string& path) const;
+  Frame loadFrame(const std::string& path, const CameraView& view) const;
+  // The same episode's frame without the target (appearance data sets), else nullopt.
+  std::optional<Frame> emptyFrame(std::size_t i) const;
   const std::string& dir() const { return dir_; }
 
  private:
@@ -60,10 +76,13 @@ class DatasetWriter {
  public:
   // Refuses (std::runtime_error) a folder that already holds a data set.
   DatasetWriter(std::string dir, DatasetInfo info);
-  // png: an encoded frame; the label's file is set here. Thread-safe.
-  void addFrame(std::size_t index, FrameLabel label, const std::string& png);
+  // png: an encoded frame; the label's file is set here, and its empty_file when empty_png
+  // (the frame without the target) is given. Thread-safe.
+  void addFrame(std::size_t index, FrameLabel label, const std::string& png,
+                const std::string& empty_png = {});
   void addBackground(std::size_t index, const std::string& png);
-  // Writes index.csv (rows in index order) and meta.json.
+  // Writes index.csv (rows in index order), appearance.jsonl when frames carry draws, and
+  // meta.json.
   void finish();
 
  private:
