@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
@@ -54,23 +55,67 @@ int differingPixels(const std::vector<std::uint8_t>& a, const std::string& b) {
   return n;
 }
 
-// Pixels whose centre lies inside the outline (and the image) and that differ.
-int differingInside(const std::vector<std::uint8_t>& a, const std::string& b,
-                    const CameraView& view, const ConvexPolygon& outline) {
-  int n = 0;
-  const int c0 = std::max(0, static_cast<int>(std::floor(outline.lower().x())));
-  const int r0 = std::max(0, static_cast<int>(std::floor(outline.lower().y())));
-  const int c1 = std::min(view.width - 1, static_cast<int>(std::ceil(outline.upper().x())));
-  const int r1 = std::min(view.height - 1, static_cast<int>(std::ceil(outline.upper().y())));
-  for (int r = r0; r <= r1; ++r) {
-    for (int c = c0; c <= c1; ++c) {
-      if (outline.signedDistance({c + 0.5, r + 0.5}) >= 0) continue;
-      const std::size_t p = 3 * (static_cast<std::size_t>(r) * view.width + c);
-      if (p + 2 < a.size() && p + 2 < b.size())
-        n += std::memcmp(a.data() + p, b.data() + p, 3) != 0;
+// Where the ray o + t d (t > 0) first meets the closed cylinder; +inf if it misses.
+double rayHitsCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const CylinderPose& c,
+                       const CylinderGeometry& g) {
+  const double h = 0.5 * g.length, r2 = g.radius * g.radius;
+  const Eigen::Vector3d p = o - c.centre;
+  const double pa = p.dot(c.axis), da = d.dot(c.axis);
+  const Eigen::Vector3d pp = p - pa * c.axis, dp = d - da * c.axis;
+  double best = std::numeric_limits<double>::infinity();
+  const double qa = dp.squaredNorm(), qb = 2 * pp.dot(dp), qc = pp.squaredNorm() - r2;
+  const double disc = qb * qb - 4 * qa * qc;
+  if (qa > 0 && disc >= 0) {
+    for (double t : {(-qb - std::sqrt(disc)) / (2 * qa), (-qb + std::sqrt(disc)) / (2 * qa)}) {
+      if (t > 0 && std::abs(pa + t * da) <= h) best = std::min(best, t);
     }
   }
-  return n;
+  if (da != 0) {
+    for (double end : {-h, h}) {
+      const double t = (end - pa) / da;
+      if (t > 0 && (pp + t * dp).squaredNorm() <= r2) best = std::min(best, t);
+    }
+  }
+  return best;
+}
+
+// The target's share that the frame shows: of the pixels (inside or beyond the image) whose
+// ray meets the cylinder, those whose rendered depth is the cylinder's. One render gives it,
+// where comparing with a frame without the target would also count the target's shadow.
+double visibleByDepth(const v1::CameraResponse& frame, const CameraView& view,
+                      const CylinderGeometry& g, const CylinderPose& pose,
+                      const ConvexPolygon& outline) {
+  // m: the mesh's facets, seen at a grazing angle on the side, lie a few mm off along the ray
+  constexpr double kDepthTolerance = 1e-2;
+  // Rays that only graze the rim may pass the mesh's inscribed facets: they do not count.
+  constexpr double kRimMargin = 5e-4;  // m
+  CylinderGeometry inner = g;
+  inner.radius -= kRimMargin;
+  const Intrinsics& k = view.intrinsics;
+  const Eigen::Matrix3d rot = view.world_from_camera.linear();
+  const Eigen::Vector3d eye = view.world_from_camera.translation();
+  const std::string& depth = frame.depth();
+  int hits = 0, seen = 0;
+  const int c0 = static_cast<int>(std::floor(outline.lower().x())) - 1;
+  const int r0 = static_cast<int>(std::floor(outline.lower().y())) - 1;
+  const int c1 = static_cast<int>(std::ceil(outline.upper().x())) + 1;
+  const int r1 = static_cast<int>(std::ceil(outline.upper().y())) + 1;
+  for (int r = r0; r <= r1; ++r) {
+    for (int c = c0; c <= c1; ++c) {
+      const Eigen::Vector3d ray((c + 0.5 - k.cx) / k.fx, (r + 0.5 - k.cy) / k.fy, 1.0);
+      const Eigen::Vector3d dir = rot * ray;
+      if (!std::isfinite(rayHitsCylinder(eye, dir, pose, inner))) continue;
+      const double t = rayHitsCylinder(eye, dir, pose, g);  // = depth: the ray's z is 1
+      ++hits;
+      if (c < 0 || r < 0 || c >= view.width || r >= view.height) continue;
+      const std::size_t at = 4 * (static_cast<std::size_t>(r) * view.width + c);
+      if (at + 4 > depth.size()) continue;
+      float z = 0;
+      std::memcpy(&z, depth.data() + at, 4);
+      seen += std::abs(z - t) < kDepthTolerance;
+    }
+  }
+  return hits > 0 ? static_cast<double>(seen) / hits : 0.0;
 }
 
 class Recorder {
@@ -225,17 +270,15 @@ class Recorder {
           item->mutable_execute_request()->add_joint_targets(rng.uniform(low_[j], high_[j]));
       }
       item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_PNG);
+      item->mutable_camera()->set_depth(randomised() && o_.visibility);
     }
     v1::BatchStepResponse resp;
     call("BatchStep", [&](grpc::ClientContext* c) { return stub_->BatchStep(c, req, &resp); });
-    // With an appearance: the episode's frame without the target, as the camera saw it, and
-    // for the visible fraction an ideal pair (no sensor noise, which differs every frame).
-    v1::BatchStepResponse empty, shown_ideal, hidden;
-    if (randomised()) empty = renderAll(ids, count, /*hide=*/true, /*ideal=*/false, true);
-    if (o_.visibility) {
-      if (randomised()) shown_ideal = renderAll(ids, count, false, true, false);
-      hidden = renderAll(ids, count, true, randomised(), false);
-    }
+    // With an appearance: the episode's frame without the target, as the camera saw it; the
+    // visible fraction comes from the frame's depth.
+    v1::BatchStepResponse empty, hidden;
+    if (randomised()) empty = renderAll(ids, count, /*hide=*/true, true);
+    if (o_.visibility && !randomised()) hidden = renderAll(ids, count, true, false);
     SilhouetteProjector projector;
     ConvexPolygon outline;
     for (int k = 0; k < count; ++k) {
@@ -258,20 +301,16 @@ class Recorder {
                  .ok())
           throw std::runtime_error("the frame's appearance does not convert to JSON");
       }
-      if (o_.visibility) {
-        const png::RgbImage shown =
-            randomised() ? png::RgbImage{0, 0,
-                                         std::vector<std::uint8_t>(
-                                             shown_ideal.results(k).camera().rgb().begin(),
-                                             shown_ideal.results(k).camera().rgb().end())}
-                         : png::decode(r.camera().rgb());
+      if (o_.visibility && randomised()) {
+        const CylinderPose pose{label.target, label.axis};
+        projector.project(*label.view, geometry_, pose, &outline);
+        label.visible_fraction = visibleByDepth(r.camera(), *label.view, geometry_, pose, outline);
+      } else if (o_.visibility) {
+        const png::RgbImage shown = png::decode(r.camera().rgb());
         const std::string& without = hidden.results(k).camera().rgb();
-        const CameraView& view = label.view ? *label.view : view_;
-        projector.project(view, geometry_, {label.target, label.axis}, &outline);
+        projector.project(view_, geometry_, {label.target, label.axis}, &outline);
         const int full = pixelsInside(outline);
-        // With an appearance the target's shadow differs too: only its outline counts.
-        const int differing = randomised() ? differingInside(shown.rgb, without, view, outline)
-                                           : differingPixels(shown.rgb, without);
+        const int differing = differingPixels(shown.rgb, without);
         label.visible_fraction = full > 0 ? std::min(1.0, double(differing) / full) : 0.0;
       } else {
         label.visible_fraction = -1.0;  // not measured
@@ -286,13 +325,12 @@ class Recorder {
 
   // One frame from each of the first count sessions.
   v1::BatchStepResponse renderAll(const std::vector<std::string>& ids, int count, bool hide,
-                                  bool ideal, bool png) {
+                                  bool png) {
     v1::BatchStepRequest req;
     for (int k = 0; k < count; ++k) {
       v1::BatchItem* item = req.add_items();
       item->set_session_id(ids[k]);
       item->mutable_camera()->set_hide_target(hide);
-      item->mutable_camera()->set_ideal(ideal);
       if (png) item->mutable_camera()->set_encoding(v1::IMAGE_ENCODING_PNG);
     }
     v1::BatchStepResponse resp;
