@@ -9,7 +9,7 @@ from gymnasium import spaces
 
 from reach_env import task
 from reach_env.client import ReachClient
-from reach_env.lanes import Lanes, SessionConfig
+from reach_env.lanes import APPEARANCE_PRESETS, Lanes, SessionConfig
 from reach_env.server import LocalServer
 
 _JOINT_MARGIN = 0.5  # rad
@@ -40,6 +40,8 @@ class EnvCore:
         pixels: bool,
         pixel_size: tuple[int, int] | None,
         connection: dict[str, Any],
+        appearance: str = "none",
+        appearance_per_episode: bool = True,
     ) -> None:
         if reward_type not in task.REWARD_TYPES:
             raise ValueError(f"reward_type must be one of {task.REWARD_TYPES}, got {reward_type!r}")
@@ -47,6 +49,8 @@ class EnvCore:
             raise ValueError(f"threshold must be in (0, 1] m, got {threshold!r}")
         if curriculum is not None and not isinstance(curriculum, task.ThresholdSchedule):
             raise ValueError(f"curriculum must be a reach_env.ThresholdSchedule or None, got {curriculum!r}")
+        if appearance not in APPEARANCE_PRESETS:
+            raise ValueError(f"appearance must be one of {sorted(APPEARANCE_PRESETS)}, got {appearance!r}")
         if not (isinstance(max_tries, int) and 1 <= max_tries <= 1000):
             raise ValueError(f"max_tries must be an int in 1..1000, got {max_tries!r}")
         self.reward_type = reward_type
@@ -68,7 +72,15 @@ class EnvCore:
                 frame_size = pixel_size or (self.spec.camera.width, self.spec.camera.height)
             elif pixel_size is not None:
                 raise ValueError("pixel_size needs pixels=True")
-            config = SessionConfig(target_mode, physical_cylinder, physics_rate_hz, sim_timeout_s, frame_size)
+            config = SessionConfig(
+                target_mode,
+                physical_cylinder,
+                physics_rate_hz,
+                sim_timeout_s,
+                frame_size,
+                appearance,
+                appearance_per_episode,
+            )
             self.lanes = Lanes(self.client, self.spec, num_envs, config)
         except BaseException:
             self.close()

@@ -25,6 +25,9 @@ class ReachEnv(gym.Env[dict, np.ndarray]):
     ReachClient. ``reset(seed=...)`` makes the episodes that follow reproducible bit for bit:
     each reset draws the server's target seed from the env's generator.
     ``reset(options={"target": (x, y)})`` places the target at a given table position.
+    ``appearance`` ("none", "mild", "strong") randomises light, surfaces, clutter, camera and
+    sensor on the server (docs/appearance.md), drawn anew every episode from its seed unless
+    ``appearance_per_episode`` is False; the targets do not depend on it.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -44,6 +47,8 @@ class ReachEnv(gym.Env[dict, np.ndarray]):
         sim_timeout_s: float = 0.0,
         pixels: bool = False,
         pixel_size: tuple[int, int] | None = None,
+        appearance: str = "none",
+        appearance_per_episode: bool = True,
         render_mode: str | None = None,
         render_size: tuple[int, int] | None = None,
         **connection: Any,
@@ -67,6 +72,8 @@ class ReachEnv(gym.Env[dict, np.ndarray]):
             pixels=pixels,
             pixel_size=pixel_size,
             connection=connection,
+            appearance=appearance,
+            appearance_per_episode=appearance_per_episode,
         )
         self.observation_space = self._core.single_observation_space
         self.action_space = self._core.single_action_space

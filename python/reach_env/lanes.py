@@ -18,6 +18,13 @@ from reach_env.client import ReachClient
 from reach_env.errors import ReachError, ReachNotFound
 
 
+APPEARANCE_PRESETS = {
+    "none": pb.APPEARANCE_PRESET_NONE,
+    "mild": pb.APPEARANCE_PRESET_MILD,
+    "strong": pb.APPEARANCE_PRESET_STRONG,
+}
+
+
 @dataclass(frozen=True)
 class SessionConfig:
     target_mode: str = "whole_table"
@@ -26,6 +33,10 @@ class SessionConfig:
     sim_timeout_s: float = 0.0  # simulated seconds per execute; 0: the server's default
     # (width, height) of a raw RGB top-view frame with every observation; None: no frames.
     frame_size: tuple[int, int] | None = None
+    # Appearance randomisation (docs/appearance.md): "none", "mild" or "strong", drawn anew
+    # every episode (from the episode's seed) unless appearance_per_episode is False.
+    appearance: str = "none"
+    appearance_per_episode: bool = True
 
     def check(self) -> None:
         if self.target_mode not in task.TARGET_MODES:
@@ -34,6 +45,8 @@ class SessionConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0 (0: the server's default), got {v!r}")
+        if self.appearance not in APPEARANCE_PRESETS:
+            raise ValueError(f"appearance must be one of {sorted(APPEARANCE_PRESETS)}, got {self.appearance!r}")
         if self.frame_size is not None:
             w, h = self.frame_size
             if not (isinstance(w, int) and isinstance(h, int) and 1 <= w <= 4096 and 1 <= h <= 4096):
@@ -69,6 +82,9 @@ class Lanes:
             physical_cylinder=config.physical_cylinder,
             default_target_mode=self._mode,
         )
+        if config.appearance != "none":
+            self._options.appearance.preset = APPEARANCE_PRESETS[config.appearance]
+            self._options.appearance.redraw_per_reset = config.appearance_per_episode
         self.sessions: list[str] = []
         try:
             for _ in range(n):

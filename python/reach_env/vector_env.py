@@ -40,6 +40,8 @@ class ReachVectorEnv(VectorEnv):
         sim_timeout_s: float = 0.0,
         pixels: bool = False,
         pixel_size: tuple[int, int] | None = None,
+        appearance: str = "none",
+        appearance_per_episode: bool = True,
         render_mode: str | None = None,
         render_size: tuple[int, int] | None = None,
         max_episode_steps: int | None = None,
@@ -65,6 +67,8 @@ class ReachVectorEnv(VectorEnv):
             pixels=pixels,
             pixel_size=pixel_size,
             connection=connection,
+            appearance=appearance,
+            appearance_per_episode=appearance_per_episode,
         )
         super().__init__(num_envs, self._core.single_observation_space, self._core.single_action_space)
         self.render_mode = render_mode

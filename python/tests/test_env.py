@@ -319,3 +319,25 @@ def test_env_without_server_starts_and_stops_its_own() -> None:
     env.step(np.zeros(3, dtype=np.float32))
     env.close()
     assert not local.running and env._core.local_server is None
+
+
+def test_appearance_changes_the_pixels_not_the_targets(address: str) -> None:
+    frames, goals = {}, {}
+    for appearance in ("none", "strong"):
+        envs = [ReachEnv(address, pixels=True, appearance=appearance) for _ in range(2)]
+        try:
+            obs = [env.reset(seed=11)[0] for env in envs]
+            frames[appearance] = obs[0]["pixels"]
+            goals[appearance] = obs[0]["desired_goal"]
+            # The same seed draws the same look, sensor noise included.
+            np.testing.assert_array_equal(obs[0]["pixels"], obs[1]["pixels"])
+        finally:
+            for env in envs:
+                env.close()
+    np.testing.assert_array_equal(goals["none"], goals["strong"])
+    assert np.mean(frames["none"] != frames["strong"]) > 0.3
+
+
+def test_an_unknown_appearance_is_refused_before_connecting() -> None:
+    with pytest.raises(ValueError, match="appearance must be one of"):
+        ReachEnv("127.0.0.1:1", appearance="loud")
