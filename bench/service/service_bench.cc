@@ -181,6 +181,50 @@ void BM_BatchEpisodesGrpc(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchEpisodesGrpc)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// Camera frames through BatchStep, 16 sessions, 120x120 raw: arg 0 the fixed look, 1 preset
+// mild, 2 strong (shadows, clutter, specular, textured table, perturbed camera, blur, noise
+// and JPEG: every option on). A reset per frame redraws the appearance.
+void BM_CameraFramesGrpc(benchmark::State& state) {
+  auto stub = connect(serverWithThreads(2));
+  std::vector<std::string> ids;
+  for (int i = 0; i < kBatchSessions; ++i) {
+    reach::v1::CreateSessionRequest create;
+    create.set_seed(i + 1);
+    auto* a = create.mutable_options()->mutable_appearance();
+    a->set_preset(static_cast<reach::v1::AppearancePreset>(state.range(0)));
+    a->set_redraw_per_reset(true);
+    reach::v1::CreateSessionResponse created;
+    grpc::ClientContext ctx;
+    check(state, stub->CreateSession(&ctx, create, &created));
+    ids.push_back(created.session_id());
+  }
+  reach::v1::BatchStepRequest req;
+  for (const auto& id : ids) {
+    auto* item = req.add_items();
+    item->set_session_id(id);
+    item->set_reset(true);
+    item->mutable_camera();
+  }
+  reach::v1::BatchStepResponse resp;
+  for (auto _ : state) {
+    grpc::ClientContext ctx;
+    const grpc::Status st = stub->BatchStep(&ctx, req, &resp);
+    if (!st.ok()) {
+      state.SkipWithError(st.error_message().c_str());
+      break;
+    }
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * kBatchSessions), benchmark::Counter::kIsRate);
+  for (const auto& id : ids) closeSession(*stub, id);
+}
+BENCHMARK(BM_CameraFramesGrpc)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 void BM_BatchEpisodesInProcess(benchmark::State& state) {
   static auto scene = reach::sim::loadSceneConfig(reach::sim::defaultSceneFile());
   static auto model = reach::sim::loadRobotModel(scene->robot_urdf, scene->tool_frame);

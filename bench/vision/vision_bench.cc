@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -123,7 +124,9 @@ void BM_AutoencoderForwardBackward(benchmark::State& state) {
 BENCHMARK(BM_AutoencoderForwardBackward)->Unit(benchmark::kMillisecond);
 
 // Reset + frame (+ a frame without the target for the visible share) per frame, PNG files
-// and the index written; arg 0: the arm at its initial pose, 1: at random poses.
+// and the index written; arg 0: the arm at its initial pose, 1: at random poses; arg 1: the
+// appearance preset (0 none, 1 mild, 2 strong: with depth for the visible share, the draw and
+// an empty frame per frame).
 void BM_DatasetRecording(benchmark::State& state) {
   Fixture& f = fixture();
   int run = 0;
@@ -132,12 +135,19 @@ void BM_DatasetRecording(benchmark::State& state) {
     r.out = (f.root / ("record_" + std::to_string(run++))).string();
     r.frames = 2000;
     r.arm = state.range(0) ? "random" : "initial";
+    r.appearance = std::array{"none", "mild", "strong"}[state.range(1)];
     const RecordStats s = recordDataset(f.server.address, {}, r);
     state.counters["frames/s"] = s.framesPerSecond();
     fs::remove_all(r.out);
   }
 }
-BENCHMARK(BM_DatasetRecording)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DatasetRecording)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
