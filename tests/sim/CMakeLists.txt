@@ -12,5 +12,6 @@ add_executable(sim_test
   trajectory_test.cc)
 target_link_libraries(sim_test PRIVATE reach_sim GTest::gtest_main)
 target_compile_definitions(sim_test PRIVATE
-  REACH_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  REACH_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  REACH_DOCS_DIR="${REACH_SOURCE_ROOT}/docs")
 gtest_discover_tests(sim_test)

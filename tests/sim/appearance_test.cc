@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
+#include <sstream>
 
 #include "reach/sim/sim_error.h"
 #include "sim_fixture.h"
@@ -232,6 +235,35 @@ TEST(Appearance, APerturbedCameraMovesByWhatItSays) {
           .toRotationMatrix();
   EXPECT_TRUE(turn.isApprox(expected, 1e-9)) << turn;
   EXPECT_NEAR(intrinsicsFor(real).fy / intrinsicsFor(nominal).fy, 1.03, 1e-12);
+}
+
+std::string formatRange(const Range& r) {
+  std::ostringstream s;
+  if (r.lo == r.hi) {
+    s << r.lo;
+  } else {
+    s << '[' << r.lo << ", " << r.hi << ']';
+  }
+  return s.str();
+}
+
+// docs/appearance.md's table is what users read: it must be what the code draws.
+TEST(Appearance, DocsTableIsTheCodes) {
+  std::ifstream in(std::string(REACH_DOCS_DIR) + "/appearance.md");
+  ASSERT_TRUE(in) << "docs/appearance.md";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const AppearanceRanges none, mild = presetRanges(AppearancePreset::kMild),
+                               strong = presetRanges(AppearancePreset::kStrong);
+  for (const RangeField& f : rangeFields()) {
+    std::ostringstream row;
+    row << "| `" << f.name << "` | [" << f.min << ", " << f.max << ']'
+        << (f.integer ? " (whole)" : "") << " | " << formatRange(none.*f.member) << " | "
+        << formatRange(mild.*f.member) << " | " << formatRange(strong.*f.member) << " |";
+    EXPECT_NE(doc.find(row.str()), std::string::npos) << "docs/appearance.md lacks " << row.str();
+  }
+  EXPECT_NE(doc.find(std::string("| `shadows` | on/off | off | ") + (mild.shadows ? "on" : "off") +
+                     " | " + (strong.shadows ? "on" : "off") + " |"),
+            std::string::npos);
 }
 
 }  // namespace
