@@ -123,6 +123,27 @@ TEST(ExperimentConfig, BadValuesAreErrors) {
   EXPECT_NE(errorOf("sim_timeout_s: -1\n").find("sim_timeout_s"), std::string::npos);
 }
 
+TEST(ExperimentConfig, AppearanceIsAnEnvKeyWithItsPresets) {
+  EXPECT_EQ(parseExperimentConfig("name: x\n").env.appearance, "none");
+  EXPECT_FALSE(parseExperimentConfig("name: x\n").env.randomised());
+  const ExperimentConfig c = parseExperimentConfig(
+      "env: {appearance: strong, appearance_redraw_per_reset: true, "
+      "hide_camera_perturbation: true}\n");
+  EXPECT_EQ(c.env.appearance, "strong");
+  EXPECT_TRUE(c.env.appearance_redraw_per_reset);
+  EXPECT_TRUE(c.env.hide_camera_perturbation);
+  EXPECT_EQ(parseExperimentConfig("name: x\n", {"env.appearance=mild"}).env.appearance, "mild");
+  const std::string bad = errorOf("env: {appearance: harsh}\n");
+  EXPECT_NE(bad.find("env.appearance: must be none, mild or strong"), std::string::npos) << bad;
+  EXPECT_NE(errorOf("name: x\n", {"env.appearance=loud"}).find("env.appearance"),
+            std::string::npos);
+  EXPECT_NE(errorOf("env: {apperance: mild}\n").find("env.apperance: unknown key"),
+            std::string::npos);
+  EXPECT_NE(errorOf("env: {hide_camera_perturbation: maybe}\n")
+                .find("env.hide_camera_perturbation: bad value"),
+            std::string::npos);
+}
+
 // The local model behind refinement assumes an action's outcome depends on the action alone.
 TEST(ExperimentConfig, RefinementNeedsOneStepEpisodesAndNoEarlierStageInTheReplay) {
   EXPECT_EQ(errorOf("hyperparameters: {refine_iterations: 3}\n"), "");

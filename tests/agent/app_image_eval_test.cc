@@ -89,6 +89,23 @@ TEST_F(ImageEval, ClassicalTargetsAreWithinMillimetresAndTheServerScores) {
   EXPECT_NEAR(image.summary.mean_distance, truth.summary.mean_distance, 0.003);
 }
 
+// Under an appearance each episode's frame is compared with its own frame without the target
+// (clutter and light change with the session; a start-up background would not match).
+TEST_F(ImageEval, ClassicalUnderAMildAppearanceUsesEachEpisodesBackground) {
+  config_.env.appearance = "mild";
+  const EvalReport r = evaluate("classical", "mild");
+  ASSERT_TRUE(r.image.has_value());
+  EXPECT_NE(r.markdown.find("appearance mild"), std::string::npos) << r.markdown;
+  ASSERT_EQ(r.image->errors.size(), 40u);
+  int found = 0;
+  for (std::size_t k = 0; k < r.image->errors.size(); ++k) {
+    if (!r.image->found[k]) continue;
+    ++found;
+    EXPECT_LT(r.image->errors[k], 0.003) << "episode " << k;
+  }
+  EXPECT_GE(found, 36);
+}
+
 // 13 episodes on 8 sessions: the second batch's unused lanes are neither scored nor counted.
 TEST_F(ImageEval, CountsTheEpisodesAskedForNotTheBatchesLanes) {
   EvalOptions o;

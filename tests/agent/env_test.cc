@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -195,6 +196,52 @@ TEST_F(EnvTest, SeededResetsFixTargetsAcrossConfigs) {
   e2.reset(b2.all, b2.seeds, b2.obs);
   EXPECT_EQ(b1.obs.desired_goal, b2.obs.desired_goal);
   EXPECT_NE(b1.obs.desired_goal.col(0), b1.obs.desired_goal.col(1));
+}
+
+// Pixels whose colours differ by more than 30 (sum over R, G, B) between two frames.
+double changedFraction(const vision::Frame& a, const vision::Frame& b) {
+  EXPECT_EQ(a.rgb.size(), b.rgb.size());
+  int changed = 0;
+  for (std::size_t p = 0; p + 2 < a.rgb.size(); p += 3) {
+    int d = 0;
+    for (int k = 0; k < 3; ++k) d += std::abs(int(a.rgb[p + k]) - int(b.rgb[p + k]));
+    changed += d > 30;
+  }
+  return static_cast<double>(changed) / static_cast<double>(a.rgb.size() / 3);
+}
+
+// The env's appearance reaches its sessions: the same targets, other frames; each episode's
+// background is its own frame without the target (same clutter and light).
+TEST_F(EnvTest, AppearanceReachesTheSessionsAndBackgroundsMatchTheirEpisode) {
+  auto c = config(2);
+  c.frames = true;
+  c.fold_resets = false;
+  c.episode_backgrounds = true;
+  auto c_strong = c;
+  c_strong.appearance.preset = "strong";
+  GrpcVecEnv none(c), strong(c_strong);
+  Buffers bn(none), bs(strong);
+  for (int e = 0; e < 3; ++e) {
+    bn.seeds = {std::uint64_t(300 + e), std::uint64_t(400 + e)};
+    bs.seeds = bn.seeds;
+    none.reset(bn.all, bn.seeds, bn.obs);
+    strong.reset(bs.all, bs.seeds, bs.obs);
+    EXPECT_EQ(bn.obs.observation, bs.obs.observation) << e;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GT(changedFraction(none.frame(i), strong.frame(i)), 0.05) << e << " " << i;
+      EXPECT_LT(changedFraction(strong.episodeBackground(i), strong.frame(i)), 0.05) << e;
+      EXPECT_GT(changedFraction(strong.episodeBackground(i), strong.frame(i)), 0.0) << e;
+    }
+  }
+  // Without an appearance the scene is static: every episode's background is the one of
+  // start-up, bit for bit.
+  EXPECT_EQ(none.episodeBackground(0).rgb, none.backgroundFrame().rgb);
+  auto bad = c;
+  bad.appearance.preset = "harsh";
+  EXPECT_THROW(GrpcVecEnv{bad}, std::invalid_argument);
+  auto folded = c;
+  folded.fold_resets = true;
+  EXPECT_THROW(GrpcVecEnv{folded}, std::invalid_argument);
 }
 
 TEST_F(EnvTest, ExplicitTargetsAreUsedInOrder) {

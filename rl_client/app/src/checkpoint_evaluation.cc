@@ -57,11 +57,13 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   }
   EnvRequest r{agent_space, agent_space, std::min(c.num_envs, episodes), seed, from_image};
   requestCameraObservation(c, o.latent_model, r);
+  // Under an appearance the scene changes per episode: no one background fits them all.
+  r.episode_backgrounds = o.target_from == "classical" && c.env.randomised();
   TargetedEnv env = envs.makeTargetedEnv(c, r);
   std::vector<EpisodeOutcome> outcomes;
   EvalReport rep;
   if (from_image) {
-    auto extractor = makeTargetExtractor(o.target_from, env, o.cnn_model);
+    auto extractor = makeEpisodeExtractor(o.target_from, env, o.cnn_model);
     const vision::CylinderGeometry g = *env.geometry;
     ImageTargetEnv image(std::move(env.env), env.frame, std::move(extractor),
                          envs.goalOffsetInObs(), {0.02, -0.02, g.uprightCentreZ()});
@@ -92,6 +94,7 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   RunLabels labels = labelsFor(c, agent_space, training_episodes, agent.rewardFunction().threshold);
   labels.refine_iterations = rep.refine_iterations;
   if (from_image) labels.joints += ", image: " + imageRowLabel(o.target_from);
+  if (c.env.randomised()) labels.joints += ", appearance " + c.env.appearance;
   rep.markdown = markdownTable(labels, rep.summary);
   fs::create_directories(o.out_dir);
   const fs::path d(o.out_dir);

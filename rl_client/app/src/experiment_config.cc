@@ -389,6 +389,16 @@ void checkRefinement(const ExperimentConfig& c) {
   }
 }
 
+void parseEnv(Section s, EnvSettings& e) {
+  s.get<std::string>(
+      "appearance", e.appearance,
+      [](const std::string& v) { return v == "none" || v == "mild" || v == "strong"; },
+      "none, mild or strong");
+  s.get<bool>("appearance_redraw_per_reset", e.appearance_redraw_per_reset);
+  s.get<bool>("hide_camera_perturbation", e.hide_camera_perturbation);
+  s.rejectUnknown();
+}
+
 ExperimentConfig parseRoot(const YAML::Node& node) {
   if (!node.IsMap()) fail("(root)", "expected a mapping");
   Section root(node, "");
@@ -425,6 +435,7 @@ ExperimentConfig parseRoot(const YAML::Node& node) {
   root.get<double>(
       "sim_timeout_s", c.sim_timeout_s, [](const double& v) { return v >= 0.0 && v <= 30.0; },
       "in 0..30");
+  parseEnv(Section(root.raw("env"), "env"), c.env);
   if (YAML::Node paper = root.raw("paper"))
     c.paper = parsePaper(Section(paper, "paper"), c.evaluation);
   root.rejectUnknown();

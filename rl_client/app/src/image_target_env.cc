@@ -5,9 +5,24 @@
 
 namespace reach::agent {
 
+namespace {
+
+ExtractorOf everyEpisode(std::unique_ptr<vision::TargetExtractor> extractor) {
+  if (!extractor) return {};
+  std::shared_ptr<vision::TargetExtractor> shared = std::move(extractor);
+  return [shared](int) -> vision::TargetExtractor& { return *shared; };
+}
+
+}  // namespace
+
 ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
                                std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
                                Eigen::Vector3d fallback)
+    : ImageTargetEnv(std::move(inner), std::move(frames), everyEpisode(std::move(extractor)),
+                     goal_offset, fallback) {}
+
+ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
+                               ExtractorOf extractor, int goal_offset, Eigen::Vector3d fallback)
     : VecEnvWrapper(std::move(inner)),
       frames_(std::move(frames)),
       extractor_(std::move(extractor)),
@@ -38,19 +53,24 @@ void ImageTargetEnv::reset(std::span<const std::uint8_t> mask,
     if (!mask[i]) continue;
     for (int k = 0; k < 3; ++k) truth_[i][k] = out.desired_goal(k, i);
     const auto t0 = std::chrono::steady_clock::now();
-    const vision::Extraction e = extractor_->extract(frames_(i));
-    // An episode without a seed is one the caller ignores (a batch's unused lanes): not counted.
-    if (i < static_cast<int>(seeds.size()) && seeds[i]) {
-      stats_.extract_seconds +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      ++stats_.episodes;
-      ++stats_.by_status[static_cast<int>(e.status)];
-    }
+    const vision::Extraction e = extractor_(i).extract(frames_(i));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     status_[i] = e.status;
     // A declined frame: the position of what was seen, if anything, else the table's centre.
     estimate_[i] = e.found() || e.pixels > 0 ? e.position : fallback_;
+    // An episode without a seed is one the caller ignores (a batch's unused lanes): not counted.
+    if (i < static_cast<int>(seeds.size()) && seeds[i]) count(i, e, seconds);
     overwrite(i, out);
   }
+}
+
+void ImageTargetEnv::count(int i, const vision::Extraction& e, double seconds) {
+  stats_.extract_seconds += seconds;
+  ++stats_.episodes;
+  ++stats_.by_status[static_cast<int>(e.status)];
+  stats_.errors.push_back((estimate_[i] - truth_[i]).norm());
+  stats_.found.push_back(e.found() ? 1 : 0);
 }
 
 void ImageTargetEnv::step(const rl::ConstMatRef<rl::Real>& actions, rl::StepBatch& out) {

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "reach/agent/checkpoint.h"
 #include "reach/agent/checkpoint_evaluation.h"
@@ -101,6 +102,24 @@ Servers connect(const std::vector<std::string>& given, int local_threads) {
   return s;
 }
 
+// |estimate - true target| over the counted episodes (all, and those whose frame was found).
+void printExtractionErrors(const reach::agent::ImageTargetStats& s) {
+  for (const bool found_only : {false, true}) {
+    std::vector<double> e;
+    for (std::size_t k = 0; k < s.errors.size(); ++k) {
+      if (!found_only || s.found[k]) e.push_back(s.errors[k]);
+    }
+    if (e.empty()) continue;
+    std::sort(e.begin(), e.end());
+    double sum = 0;
+    for (double v : e) sum += v;
+    std::printf("target error %s: mean %.2f mm, median %.2f, p95 %.2f, max %.2f (%zu episodes)\n",
+                found_only ? "(frames found)" : "(all episodes)", 1e3 * sum / e.size(),
+                1e3 * e[e.size() / 2], 1e3 * e[std::min(e.size() - 1, e.size() * 95 / 100)],
+                1e3 * e.back(), e.size());
+  }
+}
+
 void printReport(const reach::agent::EvalReport& r) {
   std::printf("\n%s\n", r.markdown.c_str());
   std::printf("average distance %.4f m (std %.4f, median %.4f) over %d episodes\n",
@@ -121,6 +140,7 @@ void printReport(const reach::agent::EvalReport& r) {
     std::printf("target from the camera: %d episodes, %d frames declined, %.0f us per frame\n",
                 r.image->episodes, r.image->declined(),
                 r.image->episodes ? 1e6 * r.image->extract_seconds / r.image->episodes : 0.0);
+    printExtractionErrors(*r.image);
   }
 }
 
@@ -128,6 +148,7 @@ void printReport(const reach::agent::EvalReport& r) {
 struct ImageArgs {
   std::string target_from = "truth";
   std::string cnn_model;
+  std::string appearance;  // empty: the checkpoint config's env.appearance
 };
 
 struct TrainArgs {
@@ -264,6 +285,8 @@ int runEval(const std::string& checkpoint, std::optional<int> episodes,
   e.seed = c.seed;
   e.refine_iterations = refine_iterations;
   e.sets = sets;
+  // Through the config parser like --set, so the same checks apply.
+  if (!image.appearance.empty()) e.sets.push_back("env.appearance=" + image.appearance);
   e.target_from = image.target_from;
   e.cnn_model = image.cnn_model;
   printReport(evaluateCheckpoint(checkpoint, envs, e));
@@ -341,6 +364,10 @@ int main(int argc, char** argv) {
   eval->add_option("--cnn-model", image.cnn_model,
                    "the CNN extractor's model file (reach-vision "
                    "train-cnn)");
+  eval->add_option("--appearance", image.appearance,
+                   "the sessions' appearance randomisation: none, mild or strong (default: the "
+                   "checkpoint config's env.appearance)")
+      ->check(CLI::IsMember({"none", "mild", "strong"}));
   addSecurityOptions(*eval, common);
 
   std::string report_runs, report_out;

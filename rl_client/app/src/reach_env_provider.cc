@@ -26,10 +26,13 @@ std::unique_ptr<GrpcVecEnv> makeGrpcEnv(const std::vector<std::string>& servers,
   g.seed = r.seed;
   g.physics_rate_hz = c.physics_rate_hz;
   g.sim_timeout_s = c.sim_timeout_s;
+  g.appearance = {c.env.appearance, c.env.appearance_redraw_per_reset,
+                  c.env.hide_camera_perturbation};
   // Training: a finished one-step episode's step also starts the next (one round trip per
   // episode). Evaluation: every reset takes the evaluation seeds (see runEvaluation).
   g.fold_resets = fold_resets;
   g.frames = r.frames || !r.latent_model.empty() || r.pixel_downsample > 0;
+  g.episode_backgrounds = r.episode_backgrounds && g.frames && !fold_resets;
   g.trajectory_rate_hz = r.trajectory_rate_hz;
   // Lost servers, reconnects, fail-overs and dropped episodes: the user must see them.
   g.log = [](const std::string& message) {
@@ -82,6 +85,11 @@ TargetedEnv ReachEnvProvider::makeTargetedEnv(const ExperimentConfig& c, const E
     t.frame = [raw](int i) -> const vision::Frame& { return raw->frame(i); };
     t.background = [raw] { return raw->backgroundFrame(); };
     t.geometry = raw->cylinderGeometry();
+    if (r.episode_backgrounds) {
+      t.episode_background = [raw](int i) -> const vision::Frame& {
+        return raw->episodeBackground(i);
+      };
+    }
   }
   if (r.trajectory_rate_hz > 0.0) {
     t.trajectory = [raw](int i) { return raw->trajectory(i); };

@@ -23,6 +23,13 @@ std::optional<v1::TargetMode> parseTargetMode(const std::string& name) {
   return std::nullopt;
 }
 
+std::optional<v1::AppearancePreset> parseAppearancePreset(const std::string& name) {
+  if (name == "none") return v1::APPEARANCE_PRESET_NONE;
+  if (name == "mild") return v1::APPEARANCE_PRESET_MILD;
+  if (name == "strong") return v1::APPEARANCE_PRESET_STRONG;
+  return std::nullopt;
+}
+
 Flat flatOf(const v1::Observation& o) {
   if (o.flat_size() != kObservationSize) {
     throw std::runtime_error("GrpcVecEnv: observation with " + std::to_string(o.flat_size()) +
@@ -54,6 +61,7 @@ struct EnvState {
   Flat obs{};
   vision::Frame frame;                      // the episode's first camera frame (config.frames)
   vision::Frame next_frame;                 // with a prefetched reset: the next episode's
+  vision::Frame background;                 // config.episode_backgrounds: without the target
   std::vector<TrajectoryPoint> trajectory;  // of the last step (config.trajectory_rate_hz)
 };
 
@@ -95,6 +103,7 @@ struct GrpcVecEnv::Impl final : SessionUser {
 
   explicit Impl(GrpcEnvConfig c);
   void checkConfig();
+  void checkAppearance() const;
   v1::SessionOptions sessionOptions() const;
   void takeSpec(const v1::Spec& s);
   std::uint64_t nextEpisodeSeed(int i);
@@ -117,6 +126,8 @@ struct GrpcVecEnv::Impl final : SessionUser {
   void fillReset(int i, v1::BatchItem& item) override { fillItem(i, item, true, false, false); }
   // The reset observation (and, with config.frames, the frame) of a reset item's result.
   void acceptReset(int i, const v1::BatchItemResult& r) override;
+  // The target-free frames of these envs' new episodes (config.episode_backgrounds).
+  void takeBackgrounds(std::vector<int> pending);
 };
 
 GrpcVecEnv::Impl::Impl(GrpcEnvConfig c) : config(std::move(c)) {
@@ -143,10 +154,22 @@ void GrpcVecEnv::Impl::checkConfig() {
     throw std::invalid_argument("GrpcVecEnv: unknown target mode " + config.target_mode);
   }
   mode = *parsed;
+  checkAppearance();
   spec = {kObservationSize, kGoalSize, action_space.activeDims(), config.max_tries};
   normalised.resize(spec.action_dim);
   if (config.deadlines.call.count() <= 0 || config.deadlines.create.count() <= 0) {
     throw std::invalid_argument("GrpcVecEnv: call deadlines must be positive");
+  }
+}
+
+void GrpcVecEnv::Impl::checkAppearance() const {
+  if (!parseAppearancePreset(config.appearance.preset)) {
+    throw std::invalid_argument("GrpcVecEnv: unknown appearance preset " +
+                                config.appearance.preset + "; use none, mild or strong");
+  }
+  // A folded reset comes with a step; its background would need a call of its own anyway.
+  if (config.episode_backgrounds && (!config.frames || config.fold_resets)) {
+    throw std::invalid_argument("GrpcVecEnv: episode_backgrounds needs frames and no fold_resets");
   }
 }
 
@@ -156,6 +179,13 @@ v1::SessionOptions GrpcVecEnv::Impl::sessionOptions() const {
   o.set_timeout_s(config.sim_timeout_s);
   o.set_physical_cylinder(config.physical_cylinder);
   o.set_default_target_mode(mode);
+  // Left unset for none: the request is byte for byte what it was before appearances.
+  if (config.appearance.randomised()) {
+    v1::AppearanceOptions& a = *o.mutable_appearance();
+    a.set_preset(*parseAppearancePreset(config.appearance.preset));
+    a.set_redraw_per_reset(config.appearance.redraw_per_reset);
+    a.set_hide_camera_perturbation(config.appearance.hide_camera_perturbation);
+  }
   return o;
 }
 
@@ -211,6 +241,33 @@ void GrpcVecEnv::Impl::prepareReset(int i, std::optional<std::uint64_t> seed) {
   }
   r.set_target_mode(mode);
   r.set_seed(seed.value_or(derived));
+}
+
+// A render-only item after the reset: the session's draw (and clutter) stay the episode's.
+// A server lost meanwhile resets its envs anew, so theirs are taken again.
+void GrpcVecEnv::Impl::takeBackgrounds(std::vector<int> pending) {
+  const std::vector<int> reset = pending;
+  const auto inReset = [&reset](int i) {
+    return std::find(reset.begin(), reset.end(), i) != reset.end();
+  };
+  while (!pending.empty()) {
+    pool->begin();
+    for (int i : pending) {
+      v1::CameraRequest& cam = *pool->add(i).mutable_camera();
+      cam.set_encoding(v1::IMAGE_ENCODING_RAW_RGB8);
+      cam.set_hide_target(true);
+    }
+    const ServerPool::Failed failed = pool->call();
+    pool->forEachResult([this](int i, const v1::BatchItemResult& r) {
+      vision::frameOf(r.camera(), envs[i].background);
+    });
+    pending = failed.envs;
+    for (int i : pool->recover(failed.servers, *this)) {
+      if (!inReset(i)) continue;  // another episode: lost as in any other call
+      envs[i].lost = false;       // reset again from the same request: nothing stepped yet
+      if (std::find(pending.begin(), pending.end(), i) == pending.end()) pending.push_back(i);
+    }
+  }
 }
 
 void GrpcVecEnv::Impl::acceptReset(int i, const v1::BatchItemResult& r) {
@@ -340,7 +397,7 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
                        rl::GoalObservationBatch& out) {
   Impl& m = *impl_;
   m.pool->begin();
-  bool any_sent = false;
+  std::vector<int> sent;
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (!mask[i]) continue;
     ++m.stats.resets;
@@ -351,12 +408,13 @@ void GrpcVecEnv::reset(std::span<const std::uint8_t> mask,
     e.lost = false;
     e.prefetched = false;
     m.addItem(i, true, false);
-    any_sent = true;
+    sent.push_back(i);
   }
-  if (any_sent) {
+  if (!sent.empty()) {
     const ServerPool::Failed failed = m.pool->call();
     m.pool->forEachResult([&m](int i, const v1::BatchItemResult& r) { m.acceptReset(i, r); });
     m.pool->recover(failed.servers, m);
+    if (m.config.episode_backgrounds) m.takeBackgrounds(std::move(sent));
   }
   for (int i = 0; i < m.config.num_envs; ++i) {
     if (mask[i]) writeColumn(m.envs[i].obs, i, out);
@@ -414,6 +472,13 @@ std::span<const TrajectoryPoint> GrpcVecEnv::trajectory(int i) const {
 const vision::Frame& GrpcVecEnv::frame(int i) const {
   if (!impl_->config.frames) throw std::logic_error("GrpcVecEnv: frames are off (config.frames)");
   return impl_->envs.at(static_cast<std::size_t>(i)).frame;
+}
+
+const vision::Frame& GrpcVecEnv::episodeBackground(int i) const {
+  if (!impl_->config.episode_backgrounds) {
+    throw std::logic_error("GrpcVecEnv: episode backgrounds are off (config.episode_backgrounds)");
+  }
+  return impl_->envs.at(static_cast<std::size_t>(i)).background;
 }
 
 std::optional<vision::CylinderGeometry> GrpcVecEnv::cylinderGeometry() const {

@@ -22,6 +22,9 @@ struct EnvRequest {
   int num_envs = 1;
   std::uint64_t seed = 0;
   bool frames = false;  // every episode begins with a top-view frame (TargetedEnv::frame)
+  // With frames, for evaluation: each episode also brings its frame without the target
+  // (TargetedEnv::episode_background), one more frame per episode.
+  bool episode_backgrounds = false;
   // Set: the env observes the latent of this autoencoder model file instead of the target
   // (camera_observation_env.h; frames are then taken whatever `frames` says).
   std::string latent_model = {};
@@ -40,6 +43,9 @@ struct TargetedEnv {
   // target (arm at its initial pose, before the first episode); the target's geometry.
   FrameOf frame;
   std::function<vision::Frame()> background;
+  // With EnvRequest.episode_backgrounds: env i's current episode's frame without the target,
+  // the same look as its frame (under an appearance the scene changes per episode).
+  FrameOf episode_background;
   std::optional<vision::CylinderGeometry> geometry;
   // With EnvRequest.trajectory_rate_hz: env i's movement during the last step.
   std::function<std::span<const TrajectoryPoint>(int env)> trajectory;

@@ -111,6 +111,15 @@ struct ObservationSettings {
   bool fromCamera() const { return latent() || pixels(); }
 };
 
+// The sessions' look (the YAML's `env:` block): the server's appearance randomisation
+// (SessionOptions.appearance). none: the frames as they always were.
+struct EnvSettings {
+  std::string appearance = "none";           // none | mild | strong
+  bool appearance_redraw_per_reset = false;  // everything drawn anew at each reset
+  bool hide_camera_perturbation = false;     // frames report the nominal camera
+  bool randomised() const { return appearance != "none"; }
+};
+
 struct EvaluationSettings {
   int episodes = 500;
   // Never used by training: training seeds derive from `seed`, evaluation targets from this.
@@ -151,6 +160,7 @@ struct ExperimentConfig {
   // until the arm settles, so the rate sets the server's episodes per second.
   double physics_rate_hz = 0.0;
   double sim_timeout_s = 0.0;
+  EnvSettings env;
   std::optional<PaperResult> paper;
 
   std::int64_t totalEpisodes() const;

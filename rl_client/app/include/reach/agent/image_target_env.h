@@ -5,6 +5,7 @@
 // goal rows and the observation's target). Rewards and distances stay the environment's:
 // the true distance is what is scored.
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -15,11 +16,18 @@
 namespace reach::agent {
 
 using FrameOf = std::function<const vision::Frame&(int env)>;
+// The extractor for env i's current episode, asked right after its reset (e.g. one whose
+// background is that episode's own frame without the target).
+using ExtractorOf = std::function<vision::TargetExtractor&(int env)>;
 
 struct ImageTargetStats {
   int episodes = 0;
   std::array<int, vision::kExtractionStatuses> by_status{};  // vision::ExtractionStatus
   double extract_seconds = 0.0;
+  // |estimate - true target| (m) of each counted episode, declined ones included, and
+  // whether its frame was found.
+  std::vector<double> errors;
+  std::vector<std::uint8_t> found;
   int declined() const { return episodes - by_status[0]; }
 };
 
@@ -30,6 +38,8 @@ class ImageTargetEnv final : public rl::VecEnvWrapper {
   ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
                  std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
                  Eigen::Vector3d fallback);
+  ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames, ExtractorOf extractor,
+                 int goal_offset, Eigen::Vector3d fallback);
 
   void reset(std::span<const std::uint8_t> mask,
              std::span<const std::optional<std::uint64_t>> seeds,
@@ -46,9 +56,10 @@ class ImageTargetEnv final : public rl::VecEnvWrapper {
 
  private:
   void overwrite(int i, rl::GoalObservationBatch& obs) const;
+  void count(int i, const vision::Extraction& e, double seconds);
 
   FrameOf frames_;
-  std::unique_ptr<vision::TargetExtractor> extractor_;
+  ExtractorOf extractor_;
   int goal_offset_;
   Eigen::Vector3d fallback_;
   std::vector<Eigen::Vector3d> truth_, estimate_;

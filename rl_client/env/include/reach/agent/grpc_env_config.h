@@ -45,6 +45,15 @@ struct CallDeadlines {
   std::chrono::milliseconds create{30000};
 };
 
+// The sessions' appearance randomisation (SessionOptions.appearance); preset none leaves
+// the option unset, so the frames are those of a server without randomisation.
+struct AppearanceRequest {
+  std::string preset = "none";  // none | mild | strong
+  bool redraw_per_reset = false;
+  bool hide_camera_perturbation = false;
+  bool randomised() const { return preset != "none"; }
+};
+
 struct GrpcEnvConfig {
   // "host:port" as given, or dns:///NAME:PORT for one server per address of NAME
   // (server_names.h); sessions are spread round robin over the resulting servers.
@@ -76,6 +85,12 @@ struct GrpcEnvConfig {
   // Every reset also brings the new episode's top-view camera frame (BatchItem.camera, raw
   // RGB), for agents that take the target from the image (GrpcVecEnv::frame).
   bool frames = false;
+  // With frames and without fold_resets: every reset also brings the new episode's frame
+  // without the target (one more call per reset, same look: GrpcVecEnv::episodeBackground).
+  // Under an appearance the scene changes per episode (clutter, noise), so one background
+  // taken at start-up no longer matches the episode's frame.
+  bool episode_backgrounds = false;
+  AppearanceRequest appearance;
   // > 0: every step also brings the movement sampled at this rate of simulated time
   // (ExecuteRequest.trajectory_rate_hz; GrpcVecEnv::trajectory). For watching, not training.
   double trajectory_rate_hz = 0.0;

@@ -71,6 +71,10 @@ class GrpcVecEnv final : public rl::VecGoalEnv {
   // A frame without the target, arm at its initial pose (resets env 0's session: call it
   // before the episodes it would disturb). Throws std::runtime_error if the server fails.
   vision::Frame backgroundFrame();
+  // With config.episode_backgrounds: env i's current episode's frame without the target,
+  // taken right after its reset (same appearance draw and clutter). Throws std::logic_error
+  // when they are off.
+  const vision::Frame& episodeBackground(int i) const;
   // The target cylinder and the table top from the server's Spec; nullopt if it gave none.
   std::optional<vision::CylinderGeometry> cylinderGeometry() const;
 
