@@ -34,8 +34,8 @@ Eigen::Vector3d halfExtents(UnitMesh mesh, const Eigen::Vector3d& scale) {
 }  // namespace
 
 int shadowMapSide(int width, int height) {
-  const auto want = static_cast<unsigned>(2 * std::max(width, height));
-  return static_cast<int>(std::clamp(std::bit_ceil(want), 256u, 1024u));
+  const auto want = static_cast<unsigned>(std::max(width, height));
+  return static_cast<int>(std::clamp(std::bit_ceil(want), 128u, 1024u));
 }
 
 LightCamera fitLightCamera(std::span<const sim::PosedShape> shapes, const Eigen::Vector3f& to_light,

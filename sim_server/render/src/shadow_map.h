@@ -17,7 +17,8 @@
 
 namespace reach::render {
 
-// Square map side for a frame: about two texels per image pixel across, 256 to 1024.
+// Square map side for a frame: about one texel per image pixel across (the next power of two),
+// 128 to 1024.
 int shadowMapSide(int width, int height);
 
 struct LightCamera {
