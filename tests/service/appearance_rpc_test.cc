@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "shared_server.h"
 
@@ -147,6 +148,41 @@ TEST_F(AppearanceRpcTest, BadRangesAreRefusedWithWhatToFix) {
   EXPECT_NE(refused(o).find("must lie within [-10, 10]"), std::string::npos) << refused(o);
   // The server still answers.
   EXPECT_FALSE(client().spec().robot_name().empty());
+}
+
+// The CPU rasteriser (the fallback without EGL) takes the same frame: the same draw and noise,
+// pixels within rounding of the OpenGL ones (JPEG spreads a level's difference over its block).
+TEST_F(AppearanceRpcTest, TheCpuRendererTakesTheSameFrame) {
+  ServerProcess cpu_server({"--renderer", "cpu"});
+  Client cpu(cpu_server.address());
+  for (auto preset : {v1::APPEARANCE_PRESET_MILD, v1::APPEARANCE_PRESET_STRONG}) {
+    v1::SessionOptions o;
+    o.mutable_appearance()->set_preset(preset);
+    const std::string gl_id = client().create(31, o), cpu_id = cpu.create(31, o);
+    client().reset(gl_id);
+    cpu.reset(cpu_id);
+    v1::CameraRequest req;
+    v1::CameraResponse a, b;
+    req.set_session_id(gl_id);
+    require("Camera", client().stub().Camera(Client::context(60).get(), req, &a));
+    req.set_session_id(cpu_id);
+    require("Camera", cpu.stub().Camera(Client::context(60).get(), req, &b));
+    EXPECT_EQ(a.appearance().noise_seed(), b.appearance().noise_seed());
+    ASSERT_EQ(a.rgb().size(), b.rgb().size());
+    double sum = 0;
+    int far = 0;
+    for (std::size_t i = 0; i < a.rgb().size(); ++i) {
+      const int d =
+          std::abs(static_cast<unsigned char>(a.rgb()[i]) - static_cast<unsigned char>(b.rgb()[i]));
+      sum += d;
+      far += d > 8;
+    }
+    const double mean = sum / static_cast<double>(a.rgb().size());
+    EXPECT_LT(mean, 0.5) << "preset " << preset;
+    EXPECT_LT(far, static_cast<int>(a.rgb().size() / 100)) << "preset " << preset;
+    std::printf("preset %d: mean |GL - CPU| %.3f levels, %d of %zu values off by > 8\n", preset,
+                mean, far, a.rgb().size());
+  }
 }
 
 }  // namespace

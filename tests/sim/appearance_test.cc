@@ -180,6 +180,37 @@ TEST(Appearance, ClutterIsSolidTheArmStopsOnIt) {
   FAIL() << "no seed put clutter under the hand";
 }
 
+// Clutter bodies are rebuilt at every reset: a seeded episode among clutter plays out the same
+// after any history, with the ghost marker and with a physical cylinder.
+TEST(Appearance, AnEpisodeAmongClutterIsIndependentOfHistory) {
+  const std::vector<double> q = {0.3, -1.2, 1.6, 0.2, 0.9, -0.4};  // ends on the table
+  const ResetSpec spec{.mode = TargetMode::kDefault, .target = std::nullopt, .seed = 99};
+  for (const bool physical : {false, true}) {
+    SCOPED_TRACE(physical ? "physical cylinder" : "ghost marker");
+    SessionOptions o = withPreset(AppearancePreset::kStrong);
+    o.appearance.redraw_per_reset = true;
+    o.appearance.ranges.clutter_count = {8, 8};
+    o.physical_cylinder = physical;
+    auto fresh = makeWorld(1, o);
+    fresh->reset(spec);
+    const auto expected = fresh->execute(q, TargetKind::kAbsolute).observation;
+    auto used = makeWorld(2, o);
+    Rng rng(5);
+    for (int ep = 0; ep < 20; ++ep) {
+      used->reset({});
+      std::vector<double> h(6);
+      for (int j = 0; j < 6; ++j) h[j] = rng.uniform(-1.5, 1.5);
+      used->execute(h, TargetKind::kAbsolute);
+    }
+    used->reset(spec);
+    const auto got = used->execute(q, TargetKind::kAbsolute).observation;
+    EXPECT_EQ(got.flat(), expected.flat());
+    EXPECT_EQ(got.qd, expected.qd);
+    EXPECT_EQ(got.cylinder, expected.cylinder);
+    EXPECT_EQ(got.contacts.arm_clutter, expected.contacts.arm_clutter);
+  }
+}
+
 TEST(Appearance, ValidationNamesTheFieldAndWhatToFix) {
   const auto message = [](AppearanceRanges r) {
     try {
