@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <opencv2/core.hpp>
@@ -93,7 +94,11 @@ struct ClassicalExtractor::Fit {
 struct ClassicalExtractor::Scratch {
   explicit Scratch(int rim_points) : projector(rim_points) {}
   cv::Mat labels, stats, centroids;
-  std::vector<int> group;  // component labels that make up the target
+  std::vector<int> group;                    // component labels that make up the target
+  std::array<std::size_t, 766> histogram{};  // of sum |frame - background|
+  std::vector<std::uint8_t> first;           // the target's first pass, under noise
+  // Under noise, near the target: each pixel's background share (-1: not looked at).
+  std::vector<float> background_share;
   std::vector<KnownPixel> known;
   std::vector<KnownPixel> known_cap;  // target pixels: on the cap (1) or the side (0)
   ConvexPolygon cap;
@@ -123,40 +128,168 @@ int differenceAt(const std::uint8_t* p, const std::uint8_t* b) {
   return std::abs(p[0] - b[0]) + std::abs(p[1] - b[1]) + std::abs(p[2] - b[2]);
 }
 
-// The hot path's one pass: target = differs from the background and has the target's colour.
-// The colour test comes first, as almost every pixel fails it.
+int blueExcess(const std::uint8_t* p) { return p[2] - std::max(p[0], p[1]); }
+
+// A pixel under noise and blur is a mix of the cylinder's colour and its background's, the
+// background maybe shadowed (by the cylinder itself, on the side away from the light): p = a C
+// + k B. a / (a + k) is the cylinder's share of the pixel: the half-way mark keeps the edge
+// where it is for any blur, table colour and light, and a shadow beside the cylinder does
+// not pull it outwards (as it would against the unshadowed background).
+struct Mix {
+  double a = 0, k = 1, residual = 0;  // residual: sum |p - a C - k B| over the channels
+  double share() const { return a + k > 1e-9 ? a / (a + k) : 0.0; }
+};
+
+Mix unmix(const std::uint8_t* p, const std::uint8_t* b, const std::array<double, 3>& cyl) {
+  double cc = 0, cb = 0, bb = 0, cp = 0, bp = 0;
+  for (int j = 0; j < 3; ++j) {
+    cc += cyl[j] * cyl[j];
+    cb += cyl[j] * b[j];
+    bb += double(b[j]) * b[j];
+    cp += cyl[j] * p[j];
+    bp += double(b[j]) * p[j];
+  }
+  Mix m;
+  const double det = cc * bb - cb * cb;
+  if (det <= 1e-9 * cc * bb) return m;
+  m.a = std::max(0.0, (bb * cp - cb * bp) / det);
+  m.k = std::max(0.0, (cc * bp - cb * cp) / det);
+  for (int j = 0; j < 3; ++j) m.residual += std::abs(p[j] - m.a * cyl[j] - m.k * b[j]);
+  return m;
+}
+
+}  // namespace
+
+// A rendered frame without sensor noise is point-sampled (every pixel shows one surface):
+// the fixed rules are exact. With noise (which comes with blur and JPEG) the thresholds
+// follow the noise, measured as the median difference from the episode's own background
+// (almost every pixel is unchanged).
+void ClassicalExtractor::measureNoise(const Frame& f, const std::vector<std::uint8_t>& bg) {
+  Scratch& s = *scratch_;
+  const std::size_t n = static_cast<std::size_t>(f.view.width) * f.view.height;
+  s.histogram.fill(0);
+  const std::uint8_t* p = f.rgb.data();
+  const std::uint8_t* b = bg.data();
+  for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) ++s.histogram[differenceAt(p, b)];
+  std::size_t seen = 0;
+  int median = 0;
+  while (median + 1 < static_cast<int>(s.histogram.size()) && (seen += s.histogram[median]) < n / 2)
+    ++median;
+  noisy_ = median >= 1;
+  // 3 medians: beyond the tail of the sum of three noisy channel differences.
+  changed_threshold_ = std::max(config_.changed_threshold, 3 * median + 6);
+  noise_level_ = median;
+}
+
+// A changed pixel that is a mix of the cylinder and its background, maybe darkened (a
+// blurred edge, a shadow) shows no other thing: its side of the outline is known. The arm's
+// grey fits no such mix.
+bool ClassicalExtractor::explainedByMix(const std::uint8_t* p, const std::uint8_t* b) const {
+  return unmix(p, b, target_colour_).residual <= changed_threshold_;
+}
+
+namespace {
+
+// The hot path's first pass: target = differs from the background and has the target's
+// colour. The colour test comes first, as almost every pixel fails it.
 void targetMask(const Frame& f, const std::vector<std::uint8_t>& bg, const ClassicalConfig& c,
-                std::vector<std::uint8_t>& target) {
+                int changed_threshold, std::vector<std::uint8_t>& target, int* brightest_excess) {
   const std::size_t n = static_cast<std::size_t>(f.view.width) * f.view.height;
   target.resize(n);
   const std::uint8_t* p = f.rgb.data();
   const std::uint8_t* b = bg.data();
+  int top = 0;
   for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
-    target[i] =
-        targetColoured(p, c.min_blue_excess) && differenceAt(p, b) > c.changed_threshold ? 255 : 0;
+    const bool t = targetColoured(p, c.min_blue_excess) && differenceAt(p, b) > changed_threshold;
+    target[i] = t ? 255 : 0;
+    if (t) top = std::max(top, blueExcess(p));
   }
+  *brightest_excess = top;
+}
+
+// Under noise and blur: the cylinder's pixels are those that are less than half their
+// background (as lit there: the light the background pixels around it get, shadowed or not),
+// with some of the cylinder's colour, near a pixel the first pass found. Measured against the
+// background, not the cylinder's colour, the edge stays put where the cylinder's side is dark.
+// The pixel's background share (1: all background, 0: all cylinder), or -1 where it shows
+// none of the cylinder's colour.
+double backgroundShare(const Frame& f, const std::vector<std::uint8_t>& bg,
+                       const std::array<double, 3>& cyl, int r, int c) {
+  const int w = f.view.width, h = f.view.height;
+  const std::size_t i = static_cast<std::size_t>(r) * w + c;
+  const Mix m = unmix(&f.rgb[3 * i], &bg[3 * i], cyl);
+  if (m.a < 0.1) return -1.0;
+  double light = 0;
+  int n = 0;
+  for (int rr = std::max(0, r - 2); rr <= std::min(h - 1, r + 2); ++rr) {
+    for (int cc = std::max(0, c - 2); cc <= std::min(w - 1, c + 2); ++cc) {
+      const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
+      const Mix o = unmix(&f.rgb[3 * j], &bg[3 * j], cyl);
+      if (o.a >= 0.05) continue;
+      light += std::min(1.0, o.k);
+      ++n;
+    }
+  }
+  return m.k / std::max(0.05, n > 0 ? light / n : 1.0);
+}
+
+void relabelTarget(const Frame& f, const std::vector<std::uint8_t>& bg,
+                   const std::array<double, 3>& cyl, const std::vector<std::uint8_t>& first,
+                   std::vector<std::uint8_t>& target, std::vector<float>& share) {
+  const int w = f.view.width, h = f.view.height;
+  target.assign(first.size(), 0);
+  share.assign(first.size(), -1.0f);
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      if (!first[static_cast<std::size_t>(r) * w + c]) continue;
+      for (int rr = std::max(0, r - 2); rr <= std::min(h - 1, r + 2); ++rr) {
+        for (int cc = std::max(0, c - 2); cc <= std::min(w - 1, c + 2); ++cc) {
+          const std::size_t i = static_cast<std::size_t>(rr) * w + cc;
+          if (share[i] != -1.0f) continue;
+          const double b = backgroundShare(f, bg, cyl, rr, cc);
+          share[i] = static_cast<float>(b < 0 ? 2.0 : b);
+          if (b >= 0 && b < 0.5) target[i] = 255;
+        }
+      }
+    }
+  }
+}
+
+// The cylinder's colour: the mean of its bluest pixels (its cap, lit from above).
+std::array<double, 3> targetColour(const Frame& f, const std::vector<std::uint8_t>& first,
+                                   int brightest_excess) {
+  std::array<double, 3> sum{};
+  int n = 0;
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    if (!first[i]) continue;
+    const std::uint8_t* p = &f.rgb[3 * i];
+    if (blueExcess(p) < 0.8 * brightest_excess) continue;
+    for (int j = 0; j < 3; ++j) sum[j] += p[j];
+    ++n;
+  }
+  for (double& v : sum) v /= std::max(1, n);
+  return sum;
 }
 
 // Every stage as an image: changed (differs from the background), target, occluder (changed
 // otherwise: the arm moved there, or away from there).
-void computeMasks(const Frame& f, const std::vector<std::uint8_t>& bg, const ClassicalConfig& c,
+void computeMasks(const Frame& f, const std::vector<std::uint8_t>& bg, int changed_threshold,
                   ClassicalStages& st) {
   const std::size_t n = static_cast<std::size_t>(f.view.width) * f.view.height;
   st.width = f.view.width;
   st.height = f.view.height;
   st.difference.resize(n);
   st.changed.resize(n);
-  st.target.resize(n);
+  st.target.resize(n);  // as the extraction found it
   st.occluder.resize(n);
   const std::uint8_t* p = f.rgb.data();
   const std::uint8_t* b = bg.data();
   for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) {
     const int d = differenceAt(p, b);
-    const bool changed = d > c.changed_threshold;
-    const bool blue = targetColoured(p, c.min_blue_excess);
+    const bool changed = d > changed_threshold;
+    const bool blue = st.target[i] != 0;
     st.difference[i] = static_cast<std::uint8_t>(d / 3);
     st.changed[i] = changed ? 255 : 0;
-    st.target[i] = changed && blue ? 255 : 0;
     st.occluder[i] = changed && !blue ? 255 : 0;
   }
 }
@@ -177,6 +310,17 @@ struct ClassicalExtractor::Blob {
   }
 };
 
+void ClassicalExtractor::setEpisodeBackground(const Frame& empty) {
+  empty.validate();
+  if (empty.view.width != background_.width() || empty.view.height != background_.height()) {
+    throw std::invalid_argument(
+        "episode background of " + std::to_string(empty.view.width) + "x" +
+        std::to_string(empty.view.height) + " pixels does not match the background's " +
+        std::to_string(background_.width()) + "x" + std::to_string(background_.height()));
+  }
+  episode_background_.assign(empty.rgb.begin(), empty.rgb.end());
+}
+
 Extraction ClassicalExtractor::extract(const Frame& frame) {
   frame.validate();
   if (frame.view.width != background_.width() || frame.view.height != background_.height()) {
@@ -185,7 +329,16 @@ Extraction ClassicalExtractor::extract(const Frame& frame) {
         " pixels does not match the background's " + std::to_string(background_.width()) + "x" +
         std::to_string(background_.height()));
   }
-  targetMask(frame, background_.mean(), config_, stages_.target);
+  measureNoise(frame, background());
+  int target_excess = 0;
+  if (noisy_) {
+    targetMask(frame, background(), config_, changed_threshold_, scratch_->first, &target_excess);
+    target_colour_ = targetColour(frame, scratch_->first, target_excess);
+    relabelTarget(frame, background(), target_colour_, scratch_->first, stages_.target,
+                  scratch_->background_share);
+  } else {
+    targetMask(frame, background(), config_, changed_threshold_, stages_.target, &target_excess);
+  }
   stages_.width = frame.view.width;
   stages_.height = frame.view.height;
   stages_.outline = ConvexPolygon{};
@@ -222,7 +375,7 @@ bool ClassicalExtractor::findBlob(const Frame& frame, Blob& blob, Extraction& ou
   }
   if (largest == 0 || area(largest) < config_.min_blob_pixels) {
     out.status = ExtractionStatus::kNoTarget;
-    computeMasks(frame, background_.mean(), config_, stages_);
+    computeMasks(frame, background(), changed_threshold_, stages_);
     int occluded = 0;
     for (std::uint8_t o : stages_.occluder) occluded += o != 0;
     out.why = "no target-coloured pixels differ from the background" +
@@ -305,7 +458,9 @@ void ClassicalExtractor::measureBlob(const Frame& frame, Blob& blob) {
     }
   }
   // A flat face under one light is evenly lit; a lying cylinder's curved top is not.
-  blob.flat_cap = cap_pixels >= 4 && brightest - dimmest_cap <= config_.flat_cap_levels;
+  // Noise spreads it by about the noise's median difference (over three channels).
+  blob.flat_cap = cap_pixels >= 4 &&
+                  brightest - dimmest_cap <= config_.flat_cap_levels + (3 * noise_level_) / 2;
 }
 
 // Known pixels within pad of the blob's box (beyond them lies only background the fit cannot
@@ -315,7 +470,7 @@ void ClassicalExtractor::measureBlob(const Frame& frame, Blob& blob) {
 void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int pad) {
   Scratch& s = *scratch_;
   const int w = frame.view.width, h = frame.view.height;
-  const std::vector<std::uint8_t>& bg = background_.mean();
+  const std::vector<std::uint8_t>& bg = background();
   const int rx0 = std::max(0, blob.x0 - pad), ry0 = std::max(0, blob.y0 - pad);
   const int rx1 = std::min(w, blob.x1 + pad), ry1 = std::min(h, blob.y1 + pad);
   s.known.clear();
@@ -324,10 +479,14 @@ void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int 
     for (int c = rx0; c < rx1; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * w + c;
       const bool inside = blob.contains(row[c]) || stages_.target[i];
-      if (!inside && differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > config_.changed_threshold) {
+      if (!inside && differenceAt(&frame.rgb[3 * i], &bg[3 * i]) > changed_threshold_ &&
+          !(noisy_ && explainedByMix(&frame.rgb[3 * i], &bg[3 * i]))) {
         continue;
       }
-      s.known.push_back({{c + 0.5, r + 0.5}, inside ? 1.0 : 0.0});
+      const Eigen::Vector2d uv(c + 0.5, r + 0.5);
+      // Under noise a pixel near half cylinder, half background may be either.
+      if (noisy_ && std::abs(s.background_share[i] - 0.5f) < config_.ambiguous_share) continue;
+      s.known.push_back({uv, inside ? 1.0 : 0.0});
     }
   }
 }
@@ -381,6 +540,19 @@ void ClassicalExtractor::judge(const Fit& best, bool ambiguous, Extraction& out)
 
 ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
                                                        const Eigen::Vector2d& centroid) {
+  // Under noise the cap's rim is one more edge only where it is sharp: where the pixels
+  // contradict it, or leave the position open, the outline alone decides.
+  Fit fit = fitUpright(view, centroid, !noisy_ || sharpCap());
+  if (noisy_ && sharpCap() && !(fit.uncertainty <= config_.max_uncertainty)) {
+    Fit outline_only = fitUpright(view, centroid, false);
+    if (!(outline_only.uncertainty >= fit.uncertainty)) fit = outline_only;
+  }
+  return fit;
+}
+
+ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
+                                                       const Eigen::Vector2d& centroid,
+                                                       bool use_cap) {
   Scratch& s = *scratch_;
   Fit fit;
   const auto start = view.unproject(centroid, geometry_.uprightCentreZ());
@@ -392,8 +564,10 @@ ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
     fit.pose = uprightAt(geometry_, xy.x(), xy.y());
     if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
     Eigen::Vector2d shift = outer == 0 ? fitShift(fit.outline, s.known) : Eigen::Vector2d::Zero();
-    if (s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
+    if (use_cap && s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
       shift = s.feasible.centre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, true);
+    } else if (noisy_) {
+      shift = s.feasible.centre({{&fit.outline, &s.known}}, shift, true);
     }
     const Eigen::Matrix2d jac = imageJacobian(view, fit.pose.centre);
     xy += jac.partialPivLu().solve(shift);
@@ -402,7 +576,8 @@ ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
   }
   fit.pose = uprightAt(geometry_, xy.x(), xy.y());
   if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
-  score(fit, s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap) ? &s.cap : nullptr);
+  score(fit, use_cap && s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap) ? &s.cap
+                                                                                       : nullptr);
   return fit;
 }
 
@@ -501,7 +676,7 @@ void ClassicalExtractor::score(Fit& fit, const ConvexPolygon* cap) const {
 Extraction ClassicalExtractor::extractWithStages(const Frame& frame, ClassicalStages* stages) {
   Extraction e = extract(frame);
   *stages = stages_;
-  computeMasks(frame, background_.mean(), config_, *stages);
+  computeMasks(frame, background(), changed_threshold_, *stages);
   return e;
 }
 

@@ -32,6 +32,8 @@ ExtractionReport evaluateExtractor(TargetExtractor& extractor, const Dataset& da
   double seconds = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Frame frame = data.frame(i);
+    if (const std::optional<Frame> empty = data.emptyFrame(i))
+      extractor.setEpisodeBackground(*empty);
     const auto t0 = std::chrono::steady_clock::now();
     FrameResult fr;
     fr.index = i;

@@ -42,6 +42,11 @@ struct Common {
 BackgroundModel backgroundOf(const Dataset& data) {
   BackgroundModel bg;
   for (const auto& file : data.backgroundFiles()) bg.add(data.loadFrame(file));
+  // Appearance data sets carry each episode's own empty frame instead (the extractor is
+  // given it per frame); the first one only sets the size.
+  if (bg.frames() == 0 && data.size() > 0) {
+    if (const std::optional<Frame> empty = data.emptyFrame(0)) bg.add(*empty);
+  }
   if (bg.frames() == 0) {
     throw std::runtime_error(data.dir() +
                              " has no background frames (record with --background N > 0)");
@@ -172,6 +177,8 @@ int runPictures(const PicturesArgs& a) {
   for (std::size_t i : chooseFrames(a, *extractor, data)) {
     if (i >= data.size()) throw std::invalid_argument("--frames: no frame " + std::to_string(i));
     const Frame f = data.frame(i);
+    if (const std::optional<Frame> empty = data.emptyFrame(i))
+      extractor->setEpisodeBackground(*empty);
     const Eigen::Vector3d truth = data.labels()[i].target;
     ClassicalStages st;
     const Extraction e = classical ? classical->extractWithStages(f, &st) : extractor->extract(f);

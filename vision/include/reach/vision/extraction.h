@@ -38,6 +38,10 @@ class TargetExtractor {
   virtual ~TargetExtractor() = default;
   // Throws std::invalid_argument for a frame it cannot read (empty, wrong size).
   virtual Extraction extract(const Frame& frame) = 0;
+  // The current episode's scene without the target (a hide_target frame at its start): under
+  // appearance randomisation each episode looks different, so an extractor that compares
+  // with the bare scene must be told it. Extractors that need no background ignore it.
+  virtual void setEpisodeBackground(const Frame& /*empty*/) {}
   virtual std::string name() const = 0;
 };
 
