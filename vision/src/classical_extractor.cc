@@ -49,6 +49,35 @@ Eigen::Vector2d fitShift(const ConvexPolygon& poly, const std::vector<KnownPixel
   return shift;
 }
 
+// Under blur an edge is a ramp: the share of a pixel at distance s outside the outline is
+// about Phi(-s / sigma). Least squares of the shares over a shift, by Gauss-Newton.
+Eigen::Vector2d fitShiftBlurred(const ConvexPolygon& poly, const std::vector<KnownPixel>& known,
+                                double sigma) {
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  const double reach = 3.0 * sigma + 0.5;
+  for (int it = 0; it < 3; ++it) {  // the caller's outer loop iterates too
+    Eigen::Matrix2d h = 1e-6 * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (const KnownPixel& k : known) {
+      if (!poly.nearBox(k.uv - shift, reach)) continue;
+      Eigen::Vector2d n = Eigen::Vector2d::Zero();
+      const double sd = poly.signedDistance(k.uv - shift, &n);
+      if (std::abs(sd) > reach) continue;
+      const double model = 0.5 * std::erfc(sd / (sigma * std::numbers::sqrt2));
+      const double slope =
+          std::exp(-0.5 * sd * sd / (sigma * sigma)) / (sigma * std::sqrt(2 * std::numbers::pi));
+      const Eigen::Vector2d jr = slope * n;  // d model / d shift
+      h += jr * jr.transpose();
+      g += (model - k.inside) * jr;
+    }
+    const Eigen::Vector2d step = -h.ldlt().solve(g);
+    const double len = step.norm();
+    shift += len > 1.0 ? step / len : step;
+    if (len < 1e-4) break;
+  }
+  return shift;
+}
+
 // d(u, v) / d(x, y) of the image of a table point at height z.
 Eigen::Matrix2d imageJacobian(const CameraView& view, const Eigen::Vector3d& p) {
   constexpr double h = 1e-4;
@@ -100,7 +129,8 @@ struct ClassicalExtractor::Scratch {
   // Under noise, near the target: each pixel's background share (-1: not looked at).
   std::vector<float> background_share;
   std::vector<KnownPixel> known;
-  std::vector<KnownPixel> known_cap;  // target pixels: on the cap (1) or the side (0)
+  std::vector<KnownPixel> known_soft;  // under noise: each pixel's cylinder share (0 ... 1)
+  std::vector<KnownPixel> known_cap;   // target pixels: on the cap (1) or the side (0)
   ConvexPolygon cap;
   FeasibleRegion feasible;
   std::vector<double> residual, residual_step;
@@ -140,14 +170,24 @@ struct Mix {
   double share() const { return a + k > 1e-9 ? a / (a + k) : 0.0; }
 };
 
+// Least squares in luma and chroma, chroma weighted down: JPEG keeps luma at full
+// resolution and chroma at half, so a colour edge is smeared by a pixel where its luma is not.
+std::array<double, 3> lumaChroma(double r, double g, double b) {
+  constexpr double wc = 0.4;
+  const double y = 0.299 * r + 0.587 * g + 0.114 * b;
+  return {y, wc * (b - y), wc * (r - y)};
+}
+
 Mix unmix(const std::uint8_t* p, const std::uint8_t* b, const std::array<double, 3>& cyl) {
+  const std::array<double, 3> P = lumaChroma(p[0], p[1], p[2]), B = lumaChroma(b[0], b[1], b[2]),
+                              C = lumaChroma(cyl[0], cyl[1], cyl[2]);
   double cc = 0, cb = 0, bb = 0, cp = 0, bp = 0;
   for (int j = 0; j < 3; ++j) {
-    cc += cyl[j] * cyl[j];
-    cb += cyl[j] * b[j];
-    bb += double(b[j]) * b[j];
-    cp += cyl[j] * p[j];
-    bp += double(b[j]) * p[j];
+    cc += C[j] * C[j];
+    cb += C[j] * B[j];
+    bb += B[j] * B[j];
+    cp += C[j] * P[j];
+    bp += B[j] * P[j];
   }
   Mix m;
   const double det = cc * bb - cb * cb;
@@ -474,6 +514,7 @@ void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int 
   const int rx0 = std::max(0, blob.x0 - pad), ry0 = std::max(0, blob.y0 - pad);
   const int rx1 = std::min(w, blob.x1 + pad), ry1 = std::min(h, blob.y1 + pad);
   s.known.clear();
+  s.known_soft.clear();
   for (int r = ry0; r < ry1; ++r) {
     const int* row = s.labels.ptr<int>(r);
     for (int c = rx0; c < rx1; ++c) {
@@ -484,8 +525,14 @@ void ClassicalExtractor::collectKnown(const Frame& frame, const Blob& blob, int 
         continue;
       }
       const Eigen::Vector2d uv(c + 0.5, r + 0.5);
-      // Under noise a pixel near half cylinder, half background may be either.
-      if (noisy_ && std::abs(s.background_share[i] - 0.5f) < config_.ambiguous_share) continue;
+      if (noisy_) {
+        // The least-squares fit takes each pixel's cylinder share as it is; the set of
+        // positions only the pixels clearly on one side (near half, either may be true).
+        const float b = s.background_share[i];
+        s.known_soft.push_back(
+            {uv, b >= 0.0f && b <= 1.0f ? 1.0 - b : (b > 1.0f ? 0.0 : (inside ? 1.0 : 0.0))});
+        if (std::abs(b - 0.5f) < config_.ambiguous_share) continue;
+      }
       s.known.push_back({uv, inside ? 1.0 : 0.0});
     }
   }
@@ -501,7 +548,7 @@ ClassicalExtractor::Fit ClassicalExtractor::fitBlob(const Frame& frame, const Bl
   *ambiguous = false;
   const bool try_lying = blob.pixels > 1.3 * upright.outline.area() ||
                          upright.inconsistency > 0.5 * config_.max_inconsistency ||
-                         (upright.visible < 0.9 && !blob.flat_cap);
+                         (upright.visible < 0.9 && !blob.flat_cap && !noisy_);
   if (!try_lying) return upright;
   // A lying cylinder partly under the arm may reach half its length beyond the blob.
   collectKnown(frame, blob, static_cast<int>(std::ceil(0.5 * blob.group_radius)) + kUprightPad);
@@ -509,7 +556,16 @@ ClassicalExtractor::Fit ClassicalExtractor::fitBlob(const Frame& frame, const Bl
   *ambiguous = !blob.flat_cap && upright.inconsistency <= config_.max_inconsistency &&
                lying.inconsistency <= config_.max_inconsistency &&
                (upright.pose.centre - lying.pose.centre).head<2>().norm() > config_.max_uncertainty;
-  return lying.inconsistency < upright.inconsistency ? lying : upright;
+  const bool larger = blob.pixels > 1.3 * upright.outline.area();
+  if (lying.inconsistency < upright.inconsistency) {
+    // Noise contradicts some pixels of any outline: a blob no larger than an upright
+    // cylinder's that fits a lying one better may still be upright.
+    *ambiguous = *ambiguous || (noisy_ && !larger &&
+                                (upright.pose.centre - lying.pose.centre).head<2>().norm() >
+                                    config_.max_uncertainty);
+    return lying;
+  }
+  return upright;
 }
 
 // Found, or declined with the reason a person can act on.
@@ -521,14 +577,18 @@ void ClassicalExtractor::judge(const Fit& best, bool ambiguous, Extraction& out)
   } else if (ambiguous) {
     out.status = ExtractionStatus::kUncertain;
     out.why = "an upright and a lying cylinder both fit what the arm leaves visible";
-  } else if (!std::isfinite(best.uncertainty)) {
+  } else if (!std::isfinite(best.uncertainty) &&
+             !(noisy_ && !best.lying && best.visible >= config_.noisy_min_visible_unbounded)) {
     out.status = ExtractionStatus::kUncertain;
     out.why = "no position of the fitted cylinder agrees with every visible pixel";
-  } else if (best.uncertainty > config_.max_uncertainty) {
+  } else if (std::isfinite(best.uncertainty) &&
+             best.uncertainty >
+                 (noisy_ ? config_.noisy_max_uncertainty : config_.max_uncertainty)) {
     out.status = ExtractionStatus::kUncertain;
     out.why = "the visible part leaves the position open by " +
               std::to_string(std::lround(1e3 * best.uncertainty)) + " mm";
-  } else if (best.inconsistency > config_.max_inconsistency) {
+  } else if (best.inconsistency >
+             (noisy_ ? config_.noisy_max_inconsistency : config_.max_inconsistency)) {
     out.status = ExtractionStatus::kNotACylinder;
     out.why = "the blob does not fit an upright or lying cylinder (" +
               std::to_string(std::lround(100 * best.inconsistency)) +
@@ -565,9 +625,14 @@ ClassicalExtractor::Fit ClassicalExtractor::fitUpright(const CameraView& view,
     if (!s.projector.project(view, geometry_, fit.pose, &fit.outline)) return fit;
     Eigen::Vector2d shift = outer == 0 ? fitShift(fit.outline, s.known) : Eigen::Vector2d::Zero();
     if (use_cap && s.projector.projectEnd(view, geometry_, fit.pose, 0.5, &s.cap)) {
-      shift = s.feasible.centre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, true);
+      // Under noise the set, linearised, still bounds the position; found exactly it costs
+      // the most where the noise makes it large.
+      shift = s.feasible.centre({{&fit.outline, &s.known}, {&s.cap, &s.known_cap}}, shift, !noisy_);
     } else if (noisy_) {
-      shift = s.feasible.centre({{&fit.outline, &s.known}}, shift, true);
+      // The blurred edge's least squares places it (the set's centre, from pixels that
+      // noise may have put on the wrong side, errs more); the set says how far off it may be.
+      shift = fitShiftBlurred(fit.outline, s.known_soft, config_.noisy_edge_sigma);
+      s.feasible.centre({{&fit.outline, &s.known}}, shift, false);
     }
     const Eigen::Matrix2d jac = imageJacobian(view, fit.pose.centre);
     xy += jac.partialPivLu().solve(shift);

@@ -7,6 +7,7 @@
 // at the height the fitted cylinder's centre has, through the camera the frame reports.
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -33,6 +34,13 @@ struct ClassicalConfig {
   // Frames whose median difference from the background (over R, G, B) is above this have no
   // sharp rim round the cap: only the outline is fitted.
   int max_cap_noise = 8;
+  // Under noise: the edge's blur (pixels) the least-squares fit assumes; how far the positions
+  // the clear pixels allow may reach; and how much of an upright outline must be clearly seen
+  // where noise leaves no position that every clear pixel agrees with.
+  double noisy_edge_sigma = 1.1;
+  double noisy_max_uncertainty = 0.010;
+  double noisy_min_visible_unbounded = 0.7;
+  double noisy_max_inconsistency = 0.35;
 };
 
 // The intermediate images, for pictures and tests (one byte per pixel, 0 or 255).
