@@ -1,6 +1,7 @@
 # The vision layer: outline maths and data sets (unit), the extractors on frames that a real
 # reach-server renders (integration).
 add_executable(vision_test
+  appearance_extraction_test.cc
   autoencoder_test.cc
   classical_extractor_test.cc
   cnn_test.cc
