@@ -6,7 +6,7 @@ target_link_libraries(reach_vision_record
   PUBLIC reach_vision reach_common
   PRIVATE reach_vision_rpc reach_rpc_client reach_proto gRPC::grpc++)
 
-add_executable(reach-vision src/main.cc)
+add_executable(reach-vision src/main.cc src/appearance_grid.cc)
 target_link_libraries(reach-vision PRIVATE reach_vision_record reach_vision CLI11::CLI11)
 # The local server is found next to the executable; build it with the tool.
 if(TARGET reach-server)

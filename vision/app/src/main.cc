@@ -5,6 +5,9 @@
 //   train-autoencoder  train the feature-point autoencoder on frames alone (no labels)
 //   reconstruct        a trained autoencoder's reconstructions and report on a data set
 //   pictures           the extractors' stages and estimates drawn on frames
+//   appearance-grid    the same episodes under each appearance preset, in one picture
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -15,6 +18,7 @@
 #include <optional>
 #include <string>
 
+#include "appearance_grid.h"
 #include "frame_recorder.h"
 #include "reach/common/atomic_file.h"
 #include "reach/common/child_process.h"
@@ -54,18 +58,41 @@ BackgroundModel backgroundOf(const Dataset& data) {
   return bg;
 }
 
-int runDataset(const Common& c, const RecordOptions& o) {
-  std::optional<reach::LocalReachServer> local;
-  std::string server = c.server;
-  if (server.empty()) {
-    reach::ChildProcess::Options options;
-    options.kill_with_parent = true;
-    local = reach::startLocalReachServer("", {"--max-sessions", "512", "--log-level", "warn"},
-                                         std::chrono::seconds(30), options);
-    server = local->address;
-  }
+// --server, or a local headless one that lives as long as `local`.
+std::string serverOf(const Common& c, std::optional<reach::LocalReachServer>& local) {
+  if (!c.server.empty()) return c.server;
+  reach::ChildProcess::Options options;
+  options.kill_with_parent = true;
+  local = reach::startLocalReachServer("", {"--max-sessions", "512", "--log-level", "warn"},
+                                       std::chrono::seconds(30), options);
+  return local->address;
+}
+
+reach::rpc::ClientSecurity securityOf(const Common& c) {
   reach::rpc::ClientSecurity security = c.security;
   security.token = reach::rpc::loadToken(c.token_file);
+  return security;
+}
+
+int runAppearanceGrid(const Common& c, AppearanceGridOptions o, const std::string& out) {
+  std::optional<reach::LocalReachServer> local;
+  const std::string server = serverOf(c, local);
+  const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
+                                        ("reach_appearance_grid_" + std::to_string(::getpid()));
+  o.scratch_dir = scratch.string();
+  const reach::png::RgbImage grid = appearanceGrid(server, securityOf(c), o);
+  std::filesystem::remove_all(scratch);
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  reach::png::writeFile(out, grid);
+  std::printf("appearance grid (none / mild / strong, %d episodes): %s\n", o.columns, out.c_str());
+  return 0;
+}
+
+int runDataset(const Common& c, const RecordOptions& o) {
+  std::optional<reach::LocalReachServer> local;
+  const std::string server = serverOf(c, local);
+  const reach::rpc::ClientSecurity security = securityOf(c);
   const RecordStats s = recordDataset(server, security, o, [&](int done) {
     if (done % 1000 == 0 || done == o.frames)
       std::fprintf(stderr, "\r%d / %d frames", done, o.frames);
@@ -467,11 +494,27 @@ int main(int argc, char** argv) {
   pictures->add_option("--method", pic.method, "classical or cnn")
       ->check(CLI::IsMember({"classical", "cnn"}));
   pictures->add_option("--model", pic.model, "the CNN's model file");
+  Common grid_common;
+  AppearanceGridOptions grid;
+  std::string grid_out;
+  auto* appearance_grid = app.add_subcommand(
+      "appearance-grid", "frames of the same episodes under none, mild and strong, one row each");
+  appearance_grid->add_option("--server", grid_common.server,
+                              "reach-server HOST:PORT (default: a local one)");
+  appearance_grid->add_option("--out", grid_out, "the PNG to write")->required();
+  appearance_grid->add_option("--columns", grid.columns, "episodes per row")
+      ->check(CLI::Range(1, 16));
+  appearance_grid->add_option("--seed", grid.seed, "the episodes and their draws");
+  appearance_grid->add_option("--tls-ca", grid_common.security.tls_ca_file,
+                              "PEM CA of the server certificate");
+  appearance_grid->add_option("--token-file", grid_common.token_file,
+                              "file with the server's token");
   CLI11_PARSE(app, argc, argv);
   try {
     if (*dataset) return runDataset(common, rec);
     if (*extract) return runExtract(ex);
     if (*pictures) return runPictures(pic);
+    if (*appearance_grid) return runAppearanceGrid(grid_common, grid, grid_out);
     if (*train) return runTrainCnn(tr);
     if (*autoencoder) return runTrainAutoencoder(ae);
     if (*reconstruct) return runReconstruct(rc);
