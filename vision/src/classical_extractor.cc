@@ -210,10 +210,15 @@ void ClassicalExtractor::measureNoise(const Frame& f, const std::vector<std::uin
   s.histogram.fill(0);
   const std::uint8_t* p = f.rgb.data();
   const std::uint8_t* b = bg.data();
-  for (std::size_t i = 0; i < n; ++i, p += 3, b += 3) ++s.histogram[differenceAt(p, b)];
+  // Every fourth pixel tells the median as well and costs a quarter of the hot path's pass.
+  constexpr std::size_t kStride = 4;
+  std::size_t sampled = 0;
+  for (std::size_t i = 0; i < n; i += kStride, p += 3 * kStride, b += 3 * kStride, ++sampled)
+    ++s.histogram[differenceAt(p, b)];
   std::size_t seen = 0;
   int median = 0;
-  while (median + 1 < static_cast<int>(s.histogram.size()) && (seen += s.histogram[median]) < n / 2)
+  while (median + 1 < static_cast<int>(s.histogram.size()) &&
+         (seen += s.histogram[median]) < sampled / 2)
     ++median;
   noisy_ = median >= 1;
   // 3 medians: beyond the tail of the sum of three noisy channel differences.
