@@ -63,10 +63,11 @@ EvalReport evaluateAgent(rl::OffPolicyAgent& agent, const ExperimentConfig& c,
   std::vector<EpisodeOutcome> outcomes;
   EvalReport rep;
   if (from_image) {
-    auto extractor = makeEpisodeExtractor(o.target_from, env, o.cnn_model);
+    auto extractor = makeTargetExtractor(o.target_from, env, o.cnn_model);
     const vision::CylinderGeometry g = *env.geometry;
     ImageTargetEnv image(std::move(env.env), env.frame, std::move(extractor),
-                         envs.goalOffsetInObs(), {0.02, -0.02, g.uprightCentreZ()});
+                         envs.goalOffsetInObs(), {0.02, -0.02, g.uprightCentreZ()},
+                         env.episode_background);
     const TargetViews views{
         [&](int i) {
           const Eigen::Vector3d& t = image.trueTarget(i);

@@ -5,26 +5,12 @@
 
 namespace reach::agent {
 
-namespace {
-
-ExtractorOf everyEpisode(std::unique_ptr<vision::TargetExtractor> extractor) {
-  if (!extractor) return {};
-  std::shared_ptr<vision::TargetExtractor> shared = std::move(extractor);
-  return [shared](int) -> vision::TargetExtractor& { return *shared; };
-}
-
-}  // namespace
-
 ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
                                std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
-                               Eigen::Vector3d fallback)
-    : ImageTargetEnv(std::move(inner), std::move(frames), everyEpisode(std::move(extractor)),
-                     goal_offset, fallback) {}
-
-ImageTargetEnv::ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
-                               ExtractorOf extractor, int goal_offset, Eigen::Vector3d fallback)
+                               Eigen::Vector3d fallback, FrameOf backgrounds)
     : VecEnvWrapper(std::move(inner)),
       frames_(std::move(frames)),
+      backgrounds_(std::move(backgrounds)),
       extractor_(std::move(extractor)),
       goal_offset_(goal_offset),
       fallback_(fallback) {
@@ -53,7 +39,8 @@ void ImageTargetEnv::reset(std::span<const std::uint8_t> mask,
     if (!mask[i]) continue;
     for (int k = 0; k < 3; ++k) truth_[i][k] = out.desired_goal(k, i);
     const auto t0 = std::chrono::steady_clock::now();
-    const vision::Extraction e = extractor_(i).extract(frames_(i));
+    if (backgrounds_) extractor_->setEpisodeBackground(backgrounds_(i));
+    const vision::Extraction e = extractor_->extract(frames_(i));
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     status_[i] = e.status;

@@ -35,29 +35,6 @@ std::unique_ptr<vision::TargetExtractor> makeTargetExtractor(const std::string& 
   throw std::invalid_argument("unknown target source '" + kind + "'; use truth, classical or cnn");
 }
 
-ExtractorOf makeEpisodeExtractor(const std::string& kind, TargetedEnv& env,
-                                 const std::string& cnn_model) {
-  if (kind != "classical" || !env.episode_background) {
-    std::shared_ptr<vision::TargetExtractor> one = makeTargetExtractor(kind, env, cnn_model);
-    return [one](int) -> vision::TargetExtractor& { return *one; };
-  }
-  if (!env.frame || !env.geometry) {
-    throw std::runtime_error("the environment gives no camera frames to take the target from");
-  }
-  struct PerEpisode {
-    FrameOf background;
-    vision::CylinderGeometry geometry;
-    std::unique_ptr<vision::ClassicalExtractor> current;
-  };
-  auto state = std::make_shared<PerEpisode>(PerEpisode{env.episode_background, *env.geometry, {}});
-  return [state](int i) -> vision::TargetExtractor& {
-    vision::BackgroundModel bg;
-    bg.add(state->background(i));
-    state->current = std::make_unique<vision::ClassicalExtractor>(std::move(bg), state->geometry);
-    return *state->current;
-  };
-}
-
 std::string imageRowLabel(const std::string& kind) {
   return kind == "cnn" ? "CNN extraction" : kind + " extraction";
 }

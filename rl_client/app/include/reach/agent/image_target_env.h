@@ -16,9 +16,6 @@
 namespace reach::agent {
 
 using FrameOf = std::function<const vision::Frame&(int env)>;
-// The extractor for env i's current episode, asked right after its reset (e.g. one whose
-// background is that episode's own frame without the target).
-using ExtractorOf = std::function<vision::TargetExtractor&(int env)>;
 
 struct ImageTargetStats {
   int episodes = 0;
@@ -33,13 +30,14 @@ struct ImageTargetStats {
 
 class ImageTargetEnv final : public rl::VecEnvWrapper {
  public:
-  // goal_offset: where the observation carries the desired goal. A declined frame (the
+  // goal_offset: where the observation carries the desired goal. backgrounds, when set, gives
+  // env i's episode's frame without the target, which the extractor is told before each
+  // extraction (TargetExtractor::setEpisodeBackground: under an appearance the scene
+  // changes per episode). A declined frame (the
   // target hidden) leaves the agent the extractor's best guess, or the table's centre.
   ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames,
                  std::unique_ptr<vision::TargetExtractor> extractor, int goal_offset,
-                 Eigen::Vector3d fallback);
-  ImageTargetEnv(std::unique_ptr<rl::VecGoalEnv> inner, FrameOf frames, ExtractorOf extractor,
-                 int goal_offset, Eigen::Vector3d fallback);
+                 Eigen::Vector3d fallback, FrameOf backgrounds = {});
 
   void reset(std::span<const std::uint8_t> mask,
              std::span<const std::optional<std::uint64_t>> seeds,
@@ -59,7 +57,8 @@ class ImageTargetEnv final : public rl::VecEnvWrapper {
   void count(int i, const vision::Extraction& e, double seconds);
 
   FrameOf frames_;
-  ExtractorOf extractor_;
+  FrameOf backgrounds_;  // set: each episode's own frame without the target
+  std::unique_ptr<vision::TargetExtractor> extractor_;
   int goal_offset_;
   Eigen::Vector3d fallback_;
   std::vector<Eigen::Vector3d> truth_, estimate_;

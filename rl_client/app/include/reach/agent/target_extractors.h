@@ -5,7 +5,6 @@
 #include <string>
 
 #include "reach/agent/env_provider.h"
-#include "reach/agent/image_target_env.h"
 #include "reach/vision/extraction.h"
 
 namespace reach::agent {
@@ -15,12 +14,6 @@ namespace reach::agent {
 std::unique_ptr<vision::TargetExtractor> makeTargetExtractor(const std::string& kind,
                                                              TargetedEnv& env,
                                                              const std::string& cnn_model);
-
-// The extractor per episode: with env.episode_background, classical extraction against each
-// episode's own frame without the target (under an appearance the scene changes per
-// episode); otherwise makeTargetExtractor's one extractor for every episode.
-ExtractorOf makeEpisodeExtractor(const std::string& kind, TargetedEnv& env,
-                                 const std::string& cnn_model);
 
 // "classical extraction", "CNN extraction": the paper's words for its image rows.
 std::string imageRowLabel(const std::string& kind);
