@@ -72,6 +72,23 @@ Eigen::Vector2i CnnExtractor::refine(const Frame& frame, const Eigen::Vector2d& 
   return origin;
 }
 
+void CnnExtractor::setEpisodeBackground(const Frame& empty) {
+  empty.validate();
+  episode_background_.assign(empty.rgb.begin(), empty.rgb.end());
+}
+
+namespace {
+
+// Sum over R, G, B of |frame - empty|: above the first, a change (beyond sensor noise and
+// JPEG); at most the second, the same surface.
+constexpr int kChanged = 60, kUnchanged = 30;
+
+int differenceAt(const std::uint8_t* p, const std::uint8_t* b) {
+  return std::abs(p[0] - b[0]) + std::abs(p[1] - b[1]) + std::abs(p[2] - b[2]);
+}
+
+}  // namespace
+
 ColourCheck CnnExtractor::checkColours(const Frame& frame, const Extraction& answer) {
   ColourCheck c;
   // A lying cylinder's yaw is not among the CNN's answers: at any yaw its outline lies within
@@ -98,14 +115,17 @@ ColourCheck CnnExtractor::checkColours(const Frame& frame, const Extraction& ans
   // Every blue pixel (few: the cylinder's), then the pixels of the outline's box.
   cap_levels_.clear();
   const int w = frame.view.width, h = frame.view.height;
+  const bool episode = episode_background_.size() == frame.rgb.size();
   const std::uint8_t* p = frame.rgb.data();
+  const std::uint8_t* b = episode_background_.data();
   for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u, p += 3) {
-      if (!targetColoured(p)) continue;
+    for (int u = 0; u < w; ++u, p += 3, b += episode ? 3 : 0) {
+      if (!targetColoured(p) || (episode && differenceAt(p, b) <= kChanged)) continue;
       const Eigen::Vector2d q(u + 0.5, v + 0.5);
       ++c.blue;
       c.stray_blue += distance(q) > margin;
-      if (!answer.lying && cap_.signedDistance(q) < -margin) cap_levels_.push_back(p[2]);
+      if (!answer.lying && !episode && cap_.signedDistance(q) < -margin)
+        cap_levels_.push_back(p[2]);
     }
   }
   const Eigen::Vector2d lo =
@@ -120,7 +140,9 @@ ColourCheck CnnExtractor::checkColours(const Frame& frame, const Extraction& ans
       const double inside = answer.lying ? inner - (q - answer.pixel).norm() : -distance(q);
       if (inside <= margin) continue;
       ++c.inner;
-      c.bare_table += tableColoured(frame.rgb.data() + 3 * (v * w + u));
+      const std::size_t i = 3 * (static_cast<std::size_t>(v) * w + u);
+      c.bare_table += episode ? differenceAt(&frame.rgb[i], &episode_background_[i]) <= kUnchanged
+                              : tableColoured(&frame.rgb[i]);
     }
   }
   c.cap_blue = static_cast<int>(cap_levels_.size());

@@ -151,7 +151,8 @@ void TrainingSet::add(const Dataset& data, std::size_t limit, double min_visible
     Label l;
     l.z = fl.target.z();
     l.visible = std::clamp(fl.visible_fraction, 0.0, 1.0);
-    const auto uv = view.project(fl.target);
+    // Through the frame's own camera: under appearance randomisation each frame has its own.
+    const auto uv = f.view.project(fl.target);
     // A cylinder knocked off the table, or out of the picture, teaches "nothing here".
     const bool in_view = uv && uv->x() >= 0 && uv->y() >= 0 && uv->x() <= width &&
                          uv->y() <= height &&

@@ -66,6 +66,11 @@ class CnnExtractor final : public TargetExtractor {
  public:
   CnnExtractor(CnnModel model, CylinderGeometry geometry, CnnExtractorConfig config = {});
   Extraction extract(const Frame& frame) override;
+  // Under appearance randomisation the colour check cannot know the table by its colour (it
+  // varies, and clutter may share it): with the episode's empty frame, blue means changed and
+  // blue, bare table means unchanged, and the cap's evenness (noise, specular light) is not
+  // asked.
+  void setEpisodeBackground(const Frame& empty) override;
   std::string name() const override { return "cnn"; }
 
  private:
@@ -79,6 +84,7 @@ class CnnExtractor final : public TargetExtractor {
   SilhouetteProjector projector_;
   ConvexPolygon outline_, cap_;
   std::vector<std::uint8_t> cap_levels_;
+  std::vector<std::uint8_t> episode_background_;
   CnnExtractorConfig config_;
 };
 
