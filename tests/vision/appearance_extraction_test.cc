@@ -9,7 +9,9 @@
 #include <filesystem>
 
 #include "frame_recorder.h"
+#include "reach/common/png.h"
 #include "reach/vision/classical_extractor.h"
+#include "reach/vision/cnn_training.h"
 #include "reach/vision/extraction_report.h"
 #include "server_process.h"
 
@@ -89,6 +91,42 @@ TEST(AppearanceExtraction, AnEpisodeBackgroundOfAnotherSizeIsRefused) {
   small.view.width /= 2;
   small.rgb.resize(3u * small.view.width * small.view.height);
   EXPECT_THROW(extractor.setEpisodeBackground(small), std::invalid_argument);
+}
+
+// Each frame has its own camera: the CNN learns the target's image through it, not through
+// the data set's nominal camera (2 cm and a degree off under strong, several pixels).
+TEST(AppearanceExtraction, CnnTrainingLabelsFollowEachFramesOwnCamera) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("reach_vision_appearance_labels_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  DatasetInfo info;
+  info.view = viewOf(CameraParams{});
+  info.appearance = "strong";
+  const CameraView moved = [&] {
+    CameraView v = info.view;
+    v.world_from_camera.translate(Eigen::Vector3d(0.02, -0.01, 0.0));
+    v.world_from_camera.rotate(Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitX()));
+    return v;
+  }();
+  const std::string png =
+      png::encode(120, 120, std::vector<std::uint8_t>(3u * 120 * 120, 90).data(), 3u * 120 * 120);
+  {
+    DatasetWriter w(dir.string(), info);
+    FrameLabel l;
+    l.target = {0.2, -0.1, 1.12};
+    l.axis = Eigen::Vector3d::UnitZ();
+    l.view = moved;
+    w.addFrame(0, l, png, png);
+    w.finish();
+  }
+  TrainingSet set;
+  set.add(Dataset::open(dir.string()));
+  ASSERT_EQ(set.size(), 1u);
+  const Eigen::Vector2d own = *moved.project({0.2, -0.1, 1.12});
+  const Eigen::Vector2d nominal = *info.view.project({0.2, -0.1, 1.12});
+  EXPECT_GT((own - nominal).norm(), 2.0) << "the test's camera moves too little to tell";
+  EXPECT_LT((set.labels[0].uv - own).norm(), 1e-6);
+  fs::remove_all(dir);
 }
 
 }  // namespace
