@@ -128,6 +128,7 @@ struct ClassicalExtractor::Scratch {
   std::vector<std::uint8_t> first;           // the target's first pass, under noise
   // Under noise, near the target: each pixel's background share (-1: not looked at).
   std::vector<float> background_share;
+  std::vector<float> mix_a, mix_k;  // each pixel's unmixing, for the second pass
   std::vector<KnownPixel> known;
   std::vector<KnownPixel> known_soft;  // under noise: each pixel's cylinder share (0 ... 1)
   std::vector<KnownPixel> known_cap;   // target pixels: on the cap (1) or the side (0)
@@ -252,38 +253,57 @@ void targetMask(const Frame& f, const std::vector<std::uint8_t>& bg, const Class
   *brightest_excess = top;
 }
 
-// Under noise and blur: the cylinder's pixels are those that are less than half their
-// background (as lit there: the light the background pixels around it get, shadowed or not),
-// with some of the cylinder's colour, near a pixel the first pass found. Measured against the
-// background, not the cylinder's colour, the edge stays put where the cylinder's side is dark.
+// Each pixel's unmixing, computed once per frame: the pixels round the target are each
+// other's neighbours many times over.
+struct MixCache {
+  const Frame& f;
+  const std::vector<std::uint8_t>& bg;
+  const std::array<double, 3>& cyl;
+  std::vector<float>& a;  // -1: not computed yet
+  std::vector<float>& k;
+  void at(std::size_t i, double* share_a, double* share_k) {
+    if (a[i] < 0) {
+      const Mix m = unmix(&f.rgb[3 * i], &bg[3 * i], cyl);
+      a[i] = static_cast<float>(m.a);
+      k[i] = static_cast<float>(m.k);
+    }
+    *share_a = a[i];
+    *share_k = k[i];
+  }
+};
+
 // The pixel's background share (1: all background, 0: all cylinder), or -1 where it shows
 // none of the cylinder's colour.
-double backgroundShare(const Frame& f, const std::vector<std::uint8_t>& bg,
-                       const std::array<double, 3>& cyl, int r, int c) {
-  const int w = f.view.width, h = f.view.height;
+double backgroundShare(MixCache& mix, int w, int h, int r, int c) {
   const std::size_t i = static_cast<std::size_t>(r) * w + c;
-  const Mix m = unmix(&f.rgb[3 * i], &bg[3 * i], cyl);
-  if (m.a < 0.1) return -1.0;
+  double ma = 0, mk = 0;
+  mix.at(i, &ma, &mk);
+  if (ma < 0.1) return -1.0;
   double light = 0;
   int n = 0;
   for (int rr = std::max(0, r - 2); rr <= std::min(h - 1, r + 2); ++rr) {
     for (int cc = std::max(0, c - 2); cc <= std::min(w - 1, c + 2); ++cc) {
-      const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
-      const Mix o = unmix(&f.rgb[3 * j], &bg[3 * j], cyl);
-      if (o.a >= 0.05) continue;
-      light += std::min(1.0, o.k);
+      double oa = 0, ok = 0;
+      mix.at(static_cast<std::size_t>(rr) * w + cc, &oa, &ok);
+      if (oa >= 0.05) continue;
+      light += std::min(1.0, ok);
       ++n;
     }
   }
-  return m.k / std::max(0.05, n > 0 ? light / n : 1.0);
+  return mk / std::max(0.05, n > 0 ? light / n : 1.0);
 }
 
-void relabelTarget(const Frame& f, const std::vector<std::uint8_t>& bg,
-                   const std::array<double, 3>& cyl, const std::vector<std::uint8_t>& first,
+// Under noise and blur: the cylinder's pixels are those that are less than half their
+// background (as lit there: the light the background pixels around it get, shadowed or not),
+// with some of the cylinder's colour, near a pixel the first pass found. Measured against the
+// background, not the cylinder's colour, the edge stays put where the cylinder's side is dark.
+void relabelTarget(MixCache& mix, const std::vector<std::uint8_t>& first,
                    std::vector<std::uint8_t>& target, std::vector<float>& share) {
-  const int w = f.view.width, h = f.view.height;
+  const int w = mix.f.view.width, h = mix.f.view.height;
   target.assign(first.size(), 0);
   share.assign(first.size(), -1.0f);
+  mix.a.assign(first.size(), -1.0f);
+  mix.k.resize(first.size());
   for (int r = 0; r < h; ++r) {
     for (int c = 0; c < w; ++c) {
       if (!first[static_cast<std::size_t>(r) * w + c]) continue;
@@ -291,7 +311,7 @@ void relabelTarget(const Frame& f, const std::vector<std::uint8_t>& bg,
         for (int cc = std::max(0, c - 2); cc <= std::min(w - 1, c + 2); ++cc) {
           const std::size_t i = static_cast<std::size_t>(rr) * w + cc;
           if (share[i] != -1.0f) continue;
-          const double b = backgroundShare(f, bg, cyl, rr, cc);
+          const double b = backgroundShare(mix, w, h, rr, cc);
           share[i] = static_cast<float>(b < 0 ? 2.0 : b);
           if (b >= 0 && b < 0.5) target[i] = 255;
         }
@@ -379,8 +399,8 @@ Extraction ClassicalExtractor::extract(const Frame& frame) {
   if (noisy_) {
     targetMask(frame, background(), config_, changed_threshold_, scratch_->first, &target_excess);
     target_colour_ = targetColour(frame, scratch_->first, target_excess);
-    relabelTarget(frame, background(), target_colour_, scratch_->first, stages_.target,
-                  scratch_->background_share);
+    MixCache mix{frame, background(), target_colour_, scratch_->mix_a, scratch_->mix_k};
+    relabelTarget(mix, scratch_->first, stages_.target, scratch_->background_share);
   } else {
     targetMask(frame, background(), config_, changed_threshold_, stages_.target, &target_excess);
   }
