@@ -180,6 +180,36 @@ TEST(DatasetRecording, AnAppearanceRecordingCarriesDrawsCamerasAndEmptyFramesAnd
     distinct_cameras += !l.view->world_from_camera.isApprox(a.info().view.world_from_camera, 1e-9);
   }
   EXPECT_GT(distinct_cameras, 35);
+  // A hidden perturbation: the same frames and labels, each frame reporting the nominal camera.
+  RecordOptions hidden;
+  hidden.out = freshDir("hidden").string();
+  hidden.frames = 40;
+  hidden.background = 0;
+  hidden.sessions = 8;
+  hidden.seed = 5;
+  hidden.appearance = "strong";
+  hidden.hide_camera = true;
+  recordDataset(server.address(), {}, hidden);
+  dirs.push_back(hidden.out);
+  const Dataset h = Dataset::open(hidden.out);
+  EXPECT_TRUE(h.info().camera_hidden);
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    EXPECT_EQ(h.frame(i).rgb, a.frame(i).rgb) << "frame " << i;
+    EXPECT_EQ(h.labels()[i].visible_fraction, a.labels()[i].visible_fraction) << "frame " << i;
+    EXPECT_TRUE(
+        h.labels()[i].view->world_from_camera.isApprox(h.info().view.world_from_camera, 1e-12));
+  }
+  // The data set's camera is the nominal one the server takes frames with under preset none.
+  RecordOptions plain = hidden;
+  plain.out = freshDir("plain").string();
+  plain.frames = 8;
+  plain.appearance = "none";
+  plain.hide_camera = false;
+  recordDataset(server.address(), {}, plain);
+  dirs.push_back(plain.out);
+  const CameraView nominal = Dataset::open(plain.out).info().view;
+  EXPECT_TRUE(a.info().view.world_from_camera.isApprox(nominal.world_from_camera, 1e-12));
+  EXPECT_DOUBLE_EQ(a.info().view.intrinsics.fy, nominal.intrinsics.fy);
   for (const auto& d : dirs) fs::remove_all(d);
 }
 

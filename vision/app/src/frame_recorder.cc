@@ -205,7 +205,8 @@ class Recorder {
       a->set_preset(o_.appearance == "mild" ? v1::APPEARANCE_PRESET_MILD
                                             : v1::APPEARANCE_PRESET_STRONG);
       a->set_redraw_per_reset(true);
-      a->set_hide_camera_perturbation(o_.hide_camera);
+      // Hidden here, not on the server: the frames are the same either way, and the labels
+      // (the visible share, the draw) need the camera that really took each frame.
     }
     v1::CreateSessionResponse resp;
     call("CreateSession",
@@ -237,7 +238,8 @@ class Recorder {
       const v1::CameraResponse& cam = resp.results(0).camera();
       if (i == 0) {
         DatasetInfo info;
-        info.view = viewOf(cam);
+        // Under an appearance every frame has its own camera; the data set's is the nominal one.
+        info.view = randomised() ? nominalView() : viewOf(cam);
         info.geometry = geometry_;
         info.arm = o_.arm;
         info.cylinder = o_.cylinder;
@@ -285,6 +287,7 @@ class Recorder {
       const v1::BatchItemResult& r = resp.results(k);
       const v1::Observation& obs = r.has_step() ? r.step().observation() : r.reset_observation();
       FrameLabel label;
+      CameraView true_view;
       label.seed = req.items(k).reset_request().seed();
       label.target = vec(obs.cylinder());
       label.axis = vec(obs.cylinder_axis());
@@ -294,6 +297,8 @@ class Recorder {
         label.q[j] = obs.joint_positions(j);
       if (randomised()) {
         label.view = viewOf(r.camera());
+        true_view = *label.view;
+        if (o_.hide_camera) label.view = view_;
         google::protobuf::util::JsonPrintOptions compact;
         compact.preserve_proto_field_names = true;
         if (!google::protobuf::util::MessageToJsonString(r.camera().appearance(), &label.appearance,
@@ -303,8 +308,8 @@ class Recorder {
       }
       if (o_.visibility && randomised()) {
         const CylinderPose pose{label.target, label.axis};
-        projector.project(*label.view, geometry_, pose, &outline);
-        label.visible_fraction = visibleByDepth(r.camera(), *label.view, geometry_, pose, outline);
+        projector.project(true_view, geometry_, pose, &outline);
+        label.visible_fraction = visibleByDepth(r.camera(), true_view, geometry_, pose, outline);
       } else if (o_.visibility) {
         const png::RgbImage shown = png::decode(r.camera().rgb());
         const std::string& without = hidden.results(k).camera().rgb();
@@ -322,6 +327,19 @@ class Recorder {
   }
 
   bool randomised() const { return o_.appearance != "none"; }
+
+  // The camera of the server's defaults, before any perturbation.
+  CameraView nominalView() const {
+    const v1::CameraDefaults& c = spec_.camera();
+    CameraParams p;
+    p.width = static_cast<int>(c.width());
+    p.height = static_cast<int>(c.height());
+    p.fov_y = c.fov_y_rad();
+    p.eye = vec(c.eye());
+    p.look_at = vec(c.look_at());
+    p.up = vec(c.up());
+    return viewOf(p);
+  }
 
   // One frame from each of the first count sessions.
   v1::BatchStepResponse renderAll(const std::vector<std::string>& ids, int count, bool hide,
