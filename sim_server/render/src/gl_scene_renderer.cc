@@ -42,6 +42,9 @@ GlSceneRenderer::GlSceneRenderer() {
   glEnable(GL_DEPTH_TEST);
   glEnable(GL_CULL_FACE);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  // The fixed look's variant now, so that a driver that cannot compile it fails here (and
+  // the server falls back to the CPU) rather than at the first frame.
+  program({});
   checkGl("setup");
 }
 
@@ -73,10 +76,12 @@ void GlSceneRenderer::render(std::span<const sim::PosedShape> shapes, const Came
   const Eigen::Vector3f& bg = lighting.background;
   glClearColor(bg.x(), bg.y(), bg.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  program_.use();
-  program_.setFrame(light, camera.eye.cast<float>(), shadow.side > 0 ? &shadow : nullptr);
+  FrameState frame;
+  frame.light = &light;
+  frame.eye = camera.eye.cast<float>();
+  frame.shadow = shadow.side > 0 ? &shadow : nullptr;
   glBindVertexArray(vao_);
-  for (const auto& s : shapes) drawShape(clip_from_world, s);
+  for (const auto& s : shapes) drawShape(clip_from_world, s, frame);
   readColor(camera.width, camera.height, out);
   if (with_depth) {
     readDepth(camera, out);
@@ -103,10 +108,28 @@ void GlSceneRenderer::drawShadowMap(std::span<const sim::PosedShape> shapes,
   shadow_pass_.end(ShadedProgram::kShadowUnit);
 }
 
-void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world,
-                                const sim::PosedShape& s) const {
+ShadedProgram& GlSceneRenderer::program(const ShadingFeatures& features) {
+  auto& p = programs_[features.index()];
+  if (!p) p = std::make_unique<ShadedProgram>(features);
+  return *p;
+}
+
+void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world, const sim::PosedShape& s,
+                                FrameState& frame) {
   const TextureTerms texture = textureTerms(s.shape.texture);
   const TextureTerms* textured = s.shape.texture.any() ? &texture : nullptr;
+  const ShadingFeatures features{frame.shadow != nullptr, textured != nullptr,
+                                 frame.light->wants_specular};
+  ShadedProgram& shaded = program(features);
+  const int variant = features.index();
+  if (frame.current != variant) {
+    shaded.use();
+    frame.current = variant;
+  }
+  if (!frame.set[variant]) {
+    shaded.setFrame(*frame.light, frame.eye, frame.shadow);
+    frame.set[variant] = true;
+  }
   forEachUnitMesh(
       s, [&](const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale, UnitMesh mesh) {
         Eigen::Matrix4d model = pose.matrix();
@@ -116,7 +139,7 @@ void GlSceneRenderer::drawShape(const Eigen::Matrix4d& clip_from_world,
         // Normals transform with the inverse transpose of R * S, i.e. R * S^-1.
         const Eigen::Matrix3f normal =
             (pose.linear() * scale.cwiseInverse().asDiagonal()).cast<float>();
-        program_.setShape(mvp.data(), world.data(), normal.data(), s.shape.rgba.data(), textured);
+        shaded.setShape(mvp.data(), world.data(), normal.data(), s.shape.rgba.data(), textured);
         drawElements(mesh);
       });
 }

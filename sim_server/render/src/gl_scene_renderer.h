@@ -4,6 +4,8 @@
 // current.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -33,12 +35,23 @@ class GlSceneRenderer {
 
  private:
   void drawShadowMap(std::span<const sim::PosedShape> shapes, const LightCamera& light);
-  void drawShape(const Eigen::Matrix4d& clip_from_world, const sim::PosedShape& s) const;
+  // The frame's light and shadow, set on each program variant the first time it is used.
+  struct FrameState {
+    const LightTerms* light = nullptr;
+    Eigen::Vector3f eye = Eigen::Vector3f::Zero();
+    const LightCamera* shadow = nullptr;
+    std::array<bool, 8> set{};
+    int current = -1;
+  };
+  // The variant with these features, compiled on first use.
+  ShadedProgram& program(const ShadingFeatures& features);
+  void drawShape(const Eigen::Matrix4d& clip_from_world, const sim::PosedShape& s,
+                 FrameState& frame);
   void drawElements(UnitMesh mesh) const;
   void readColor(int width, int height, Image& out);
   void readDepth(const CameraParams& camera, Image& out);
 
-  ShadedProgram program_;
+  std::array<std::unique_ptr<ShadedProgram>, 8> programs_;
   GlShadowPass shadow_pass_;
   Framebuffer framebuffer_;
   GLuint vao_ = 0, vbo_ = 0, ibo_ = 0;

@@ -7,7 +7,7 @@
 namespace reach::render {
 namespace {
 
-constexpr const char* kVertexShader = R"(#version 330 core
+constexpr const char* kVertexMain = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 uniform mat4 u_mvp;
@@ -17,7 +17,11 @@ out vec3 v_normal;
 out vec3 v_world;
 void main() {
   v_normal = u_normal * a_normal;
+#if NEEDS_WORLD
   v_world = (u_model * vec4(a_position, 1.0)).xyz;
+#else
+  v_world = vec3(0.0);
+#endif
   gl_Position = u_mvp * vec4(a_position, 1.0);
 }
 )";
@@ -25,6 +29,9 @@ void main() {
 // view_conditions.h's formula, as cpu_renderer.cc's shade() computes it: keep the two in
 // step, down to the order of the operations (the default light must give the bytes the fixed
 // light gave, in both).
+// Each feature is compiled in or out (#if), not switched by a uniform: llvmpipe runs both
+// sides of a branch under an execution mask, so the fixed look would pay for the noise and the
+// shadow lookup it never uses (twice the time per frame).
 constexpr const char* kFragmentMain = R"(
 in vec3 v_normal;
 in vec3 v_world;
@@ -35,34 +42,46 @@ uniform float u_ambient;
 uniform float u_diffuse;
 uniform vec3 u_specular;
 uniform float u_shininess;
-uniform bool u_wants_specular;
 uniform vec3 u_eye;
-uniform bool u_shadows;
-uniform bool u_textured;
 out vec4 frag_color;
 void main() {
   vec3 n = normalize(v_normal);
   float lambert = max(dot(n, u_to_light), 0.0);
   float s = 1.0;
-  if (u_shadows && lambert > 0.0) s = shadowLit(v_world, lambert);
+#if SHADOWS
+  if (lambert > 0.0) s = shadowLit(v_world, lambert);
+#endif
   vec3 albedo = u_color.rgb;
-  if (u_textured) albedo *= textureFactor(v_world);
+#if TEXTURED
+  albedo *= textureFactor(v_world);
+#endif
   vec3 base = albedo * u_light_colour;
   vec3 rgb = base * (u_ambient + u_diffuse * (lambert * s));
-  if (u_wants_specular && lambert > 0.0) {
+#if SPECULAR
+  if (lambert > 0.0) {
     vec3 h = normalize(u_to_light + normalize(u_eye - v_world));
     rgb += u_specular * (pow(max(dot(n, h), 0.0), u_shininess) * s);
   }
+#endif
   frag_color = vec4(rgb, 1.0);
 }
 )";
 
 }  // namespace
 
-ShadedProgram::ShadedProgram() {
-  const std::string fragment =
-      std::string("#version 330 core\n") + kSurfaceTextureGlsl + kShadowLookupGlsl + kFragmentMain;
-  program_ = buildProgram(kVertexShader, fragment.c_str());
+ShadedProgram::ShadedProgram(const ShadingFeatures& features) : features_(features) {
+  const auto flag = [](const char* name, bool on) {
+    return std::string("#define ") + name + (on ? " 1\n" : " 0\n");
+  };
+  std::string fragment = std::string("#version 330 core\n") + flag("SHADOWS", features.shadows) +
+                         flag("TEXTURED", features.textured) + flag("SPECULAR", features.specular);
+  if (features.textured) fragment += kSurfaceTextureGlsl;
+  if (features.shadows) fragment += kShadowLookupGlsl;
+  fragment += kFragmentMain;
+  const bool world = features.shadows || features.textured || features.specular;
+  const std::string vertex =
+      std::string("#version 330 core\n") + flag("NEEDS_WORLD", world) + kVertexMain;
+  program_ = buildProgram(vertex.c_str(), fragment.c_str());
   const auto at = [this](const char* name) { return glGetUniformLocation(program_, name); };
   mvp_ = at("u_mvp");
   model_ = at("u_model");
@@ -74,14 +93,11 @@ ShadedProgram::ShadedProgram() {
   diffuse_ = at("u_diffuse");
   specular_ = at("u_specular");
   shininess_ = at("u_shininess");
-  wants_specular_ = at("u_wants_specular");
   eye_ = at("u_eye");
-  shadows_ = at("u_shadows");
   shadow_map_ = at("u_shadow_map");
   shadow_from_world_ = at("u_shadow_from_world");
   shadow_side_ = at("u_shadow_side");
   shadow_bias_ = at("u_shadow_bias");
-  textured_ = at("u_textured");
   tex_grain_ = at("u_tex_grain");
   tex_stains_ = at("u_tex_stains");
   tex_streak_scale_ = at("u_tex_streak_scale");
@@ -104,9 +120,7 @@ void ShadedProgram::setFrame(const LightTerms& light, const Eigen::Vector3f& eye
   glUniform1f(diffuse_, light.diffuse);
   glUniform3fv(specular_, 1, light.specular.data());
   glUniform1f(shininess_, light.shininess);
-  glUniform1i(wants_specular_, light.wants_specular);
   glUniform3fv(eye_, 1, eye.data());
-  glUniform1i(shadows_, shadow != nullptr);
   if (shadow != nullptr) {
     const Eigen::Matrix4f m = shadow->window_from_world.cast<float>();
     glUniformMatrix4fv(shadow_from_world_, 1, GL_FALSE, m.data());
@@ -121,7 +135,6 @@ void ShadedProgram::setShape(const float* mvp, const float* model, const float* 
   glUniformMatrix4fv(model_, 1, GL_FALSE, model);
   glUniformMatrix3fv(normal_, 1, GL_FALSE, normal_matrix);
   glUniform4fv(color_, 1, rgba);
-  glUniform1i(textured_, texture != nullptr);
   if (texture != nullptr) {
     glUniform1f(tex_grain_, texture->grain);
     glUniform1f(tex_stains_, texture->stains);
