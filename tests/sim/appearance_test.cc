@@ -196,12 +196,8 @@ TEST(Appearance, AnEpisodeAmongClutterIsIndependentOfHistory) {
     const auto expected = fresh->execute(q, TargetKind::kAbsolute).observation;
     auto used = makeWorld(2, o);
     Rng rng(5);
-    for (int ep = 0; ep < 20; ++ep) {
-      used->reset({});
-      std::vector<double> h(6);
-      for (int j = 0; j < 6; ++j) h[j] = rng.uniform(-1.5, 1.5);
-      used->execute(h, TargetKind::kAbsolute);
-    }
+    const std::vector<double> lo(6, -1.5), hi(6, 1.5);
+    playRandomEpisodes(*used, 20, rng, lo, hi);
     used->reset(spec);
     const auto got = used->execute(q, TargetKind::kAbsolute).observation;
     EXPECT_EQ(got.flat(), expected.flat());

@@ -50,12 +50,7 @@ TEST(Determinism, EpisodeIndependentOfHistory) {
     const auto expected = fresh->execute(q, TargetKind::kAbsolute).observation;
     auto used = makeWorld(2, o);
     Rng rng(5);
-    for (int ep = 0; ep < 20; ++ep) {
-      used->reset({});
-      std::vector<double> h(6);
-      for (int j = 0; j < 6; ++j) h[j] = rng.uniform(a3.low[j], a3.high[j]);
-      used->execute(h, TargetKind::kAbsolute);
-    }
+    playRandomEpisodes(*used, 20, rng, a3.low, a3.high);
     used->reset(spec);
     const auto got = used->execute(q, TargetKind::kAbsolute).observation;
     EXPECT_EQ(got.flat(), expected.flat());

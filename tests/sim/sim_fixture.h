@@ -2,8 +2,10 @@
 // Shared, load-once HoLLiE scene and model for the sim tests.
 #include <array>
 #include <memory>
+#include <span>
 #include <vector>
 
+#include "reach/common/rng.h"
 #include "reach/sim/kinematics.h"
 #include "reach/sim/robot_model.h"
 #include "reach/sim/scene_config.h"
@@ -25,6 +27,18 @@ inline std::unique_ptr<SimWorld> makeWorld(std::uint64_t seed = 1, SessionOption
 inline FkResult hollieFk(std::span<const double> q) {
   return forwardKinematics(*hollieModel(), hollieScene()->world_from_base, q);
 }
+// Gives a world a history: episodes of one execute each, to joint targets drawn uniformly
+// within [lo, hi] per joint.
+inline void playRandomEpisodes(SimWorld& world, int episodes, Rng& rng, std::span<const double> lo,
+                               std::span<const double> hi) {
+  for (int ep = 0; ep < episodes; ++ep) {
+    world.reset({});
+    std::vector<double> q(lo.size());
+    for (std::size_t j = 0; j < q.size(); ++j) q[j] = rng.uniform(lo[j], hi[j]);
+    world.execute(q, TargetKind::kAbsolute);
+  }
+}
+
 // Lowest z over the elbow, wrist and tool points (links 0-2 sit at or below the shoulder).
 inline double lowestPoint(const FkResult& fk) {
   double z = fk.tool.translation().z();
